@@ -1,0 +1,64 @@
+"""The shape parameters kappa and the sparse linear combination of paper eq. 1.
+
+kappa (96 + K,) float: ``kappa[:96]`` is dP (32, 3) row-major in the free-point order of
+``service.geometry.ffd``; ``kappa[96:]`` is alpha over all K graph nodes, zero outside
+``Omega_c + {c}``.
+
+Blend. With node c's vertices ``V_c`` (n, 3), its FFD ``S_ffd = B (P + Phi dP)`` (n, 3) and the
+correspondences ``V_c^i`` (n, 3) for ``i in Omega_c`` (c's vertex order, on model i's surface),
+
+    a = alpha restricted to Omega_c + {c}, then divided by its sum        (sum a = 1)
+    V = S_ffd + sum_{i in Omega_c} a_i (V_c^i - V_c)
+      = a_c S_ffd + sum_{i in Omega_c} a_i (V_c^i + B Phi dP)
+
+so each correspondence is carried through the node's FFD displacement field, the faces are
+``F_c``, and alpha = one-hot(c) gives exactly ``S_ffd``. Normalising makes the combination
+affine (it cannot shrink or shift the shape); when the restricted alphas sum to almost nothing
+(|sum| < ``MIN_ALPHA_SUM``) the blend falls back to one-hot(c).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .ffd import N_FREE
+
+N_DP = N_FREE * 3  # 96
+MIN_ALPHA_SUM = 1e-3
+
+
+def pack_kappa(dP: np.ndarray, alphas: np.ndarray) -> np.ndarray:
+    """(96 + K,) float64 kappa from dP (32, 3) and alphas (K,)."""
+    return np.concatenate([np.asarray(dP, np.float64).reshape(N_DP), np.asarray(alphas, np.float64).ravel()])
+
+
+def unpack_kappa(kappa: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarray]:
+    """(dP (32, 3), alphas (K,)) from kappa (96 + K,); raises ValueError on a wrong length."""
+    kappa = np.asarray(kappa, np.float64).ravel()
+    if kappa.shape != (N_DP + n_nodes,):
+        raise ValueError(f"kappa has {kappa.size} values, want 96 + K = {N_DP + n_nodes}")
+    return kappa[:N_DP].reshape(N_FREE, 3), kappa[N_DP:]
+
+
+def blend_weights(alphas: np.ndarray, node: int, neighbours: np.ndarray) -> tuple[float, np.ndarray]:
+    """Normalised ``(a_c, a_neighbours)`` from alphas (K,) over all nodes.
+
+    neighbours : (k,) int, Omega_c. Returns a_c and (k,) float64 with ``a_c + sum = 1``.
+    """
+    a_c = float(alphas[node])
+    a_n = np.asarray(alphas, np.float64)[np.asarray(neighbours, np.int64)]
+    total = a_c + float(a_n.sum())
+    if abs(total) < MIN_ALPHA_SUM:
+        return 1.0, np.zeros_like(a_n)
+    return a_c / total, a_n / total
+
+
+def blend(S_ffd: np.ndarray, V_c: np.ndarray, correspondences: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """(n, 3) float64 ``S_ffd + sum_i w_i (V_c^i - V_c)``.
+
+    S_ffd, V_c : (n, 3); correspondences : (k, n, 3), the ``V_c^i``; weights : (k,), the
+    normalised neighbour weights of ``blend_weights``.
+    """
+    if len(weights) == 0:
+        return np.asarray(S_ffd, np.float64)
+    offsets = np.asarray(correspondences, np.float64) - np.asarray(V_c, np.float64)[None]
+    return np.asarray(S_ffd, np.float64) + np.tensordot(np.asarray(weights, np.float64), offsets, axes=1)

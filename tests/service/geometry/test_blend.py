@@ -1,0 +1,97 @@
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from service.geometry import blend, ffd
+from service.geometry.graph import CategoryGraph, Node
+from service.geometry.reconstruct import reconstruct
+
+
+def random_graph(K=5, n=60, seed=0) -> CategoryGraph:
+    rng = np.random.default_rng(seed)
+    nodes, neighbors, corr = [], [], []
+    for c in range(K):
+        half = rng.uniform(-0.5, 0.5, (n // 2, 3))
+        v = np.concatenate([half, half * [-1, 1, 1]])
+        lo, hi = ffd.lattice_box(v)
+        nodes.append(Node(f"m{c}", v, rng.integers(0, n, (n, 3)), ffd.control_points(lo, hi)))
+        nb = np.array([i for i in range(K) if i != c][: 1 + c % 3])
+        neighbors.append(nb)
+        corr.append(v[None] + rng.normal(0, 0.05, (len(nb), n, 3)))
+    return CategoryGraph("test", nodes, neighbors, corr, np.zeros((K, K, 32, 3)), np.zeros((K, K)))
+
+
+def test_kappa_round_trip():
+    rng = np.random.default_rng(1)
+    dP, alphas = rng.normal(size=(32, 3)), rng.normal(size=7)
+    kappa = blend.pack_kappa(dP, alphas)
+    assert kappa.shape == (103,)
+    np.testing.assert_allclose(kappa[:3], dP[0])  # row-major
+    dP2, a2 = blend.unpack_kappa(kappa, 7)
+    np.testing.assert_array_equal(dP2, dP)
+    np.testing.assert_array_equal(a2, alphas)
+    with pytest.raises(ValueError, match="96 \\+ K"):
+        blend.unpack_kappa(kappa, 8)
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 4), st.integers(0, 2**32 - 1))
+def test_one_hot_alpha_gives_the_ffd(node, seed):
+    g = random_graph()
+    rng = np.random.default_rng(seed)
+    dP = rng.uniform(-0.2, 0.2, (32, 3))
+    alphas = np.zeros(g.n_nodes)
+    alphas[node] = 1.0
+    r = reconstruct(g, node, blend.pack_kappa(dP, alphas))
+    n = g.nodes[node]
+    expected = ffd.bernstein_matrix(n.vertices, n.lattice) @ (n.lattice + ffd.expand_symmetric(dP))
+    np.testing.assert_allclose(r.ffd, expected, atol=1e-12)
+    np.testing.assert_allclose(r.final, r.ffd, atol=1e-12)
+    np.testing.assert_array_equal(r.faces, n.faces)
+
+
+def test_blend_formula_with_neighbours():
+    g = random_graph()
+    node = 2
+    nb = g.neighbors[node]
+    alphas = np.zeros(g.n_nodes)
+    alphas[node], alphas[nb] = 0.5, 0.5 / len(nb)
+    dP = np.full((32, 3), 0.01)
+    r = reconstruct(g, node, blend.pack_kappa(dP, alphas))
+    V = g.nodes[node].vertices
+    disp = r.ffd - V  # B Phi dP
+    expected = 0.5 * r.ffd + sum(0.5 / len(nb) * (g.correspondences[node][k] + disp) for k in range(len(nb)))
+    np.testing.assert_allclose(r.final, expected, atol=1e-12)
+
+
+def test_alphas_are_normalised_and_masked_to_the_subgraph():
+    g = random_graph()
+    node = 1
+    rng = np.random.default_rng(3)
+    alphas = np.zeros(g.n_nodes)
+    alphas[node] = 0.7
+    alphas[g.neighbors[node]] = rng.uniform(0.1, 0.3, len(g.neighbors[node]))
+    base = reconstruct(g, node, blend.pack_kappa(np.zeros((32, 3)), alphas)).final
+    scaled = reconstruct(g, node, blend.pack_kappa(np.zeros((32, 3)), 3 * alphas)).final
+    np.testing.assert_allclose(scaled, base, atol=1e-12)
+    outside = [i for i in range(g.n_nodes) if i != node and i not in g.neighbors[node]]
+    noisy = alphas.copy()
+    noisy[outside] = 5.0
+    np.testing.assert_allclose(reconstruct(g, node, blend.pack_kappa(np.zeros((32, 3)), noisy)).final, base,
+                               atol=1e-12)
+
+
+def test_near_zero_alpha_sum_falls_back_to_the_ffd():
+    g = random_graph()
+    r = reconstruct(g, 0, np.zeros(96 + g.n_nodes))
+    np.testing.assert_allclose(r.final, g.nodes[0].vertices, atol=1e-9)
+    assert r.node_weight == 1.0
+
+
+def test_bad_node_index_is_refused():
+    g = random_graph()
+    from service.geometry.graph import GraphError
+
+    with pytest.raises(GraphError):
+        reconstruct(g, g.n_nodes, np.zeros(96 + g.n_nodes))
