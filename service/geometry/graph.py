@@ -116,7 +116,7 @@ def _offsets(sizes: list[int]) -> np.ndarray:
 def save_graph(graph: CategoryGraph, path: Path) -> Path:
     """Write ``graph`` to ``path`` (graph.npz) atomically: a temporary file, then a rename."""
     graph.validate()
-    arrays = {
+    arrays: dict[str, np.ndarray | np.generic] = {
         "format_version": np.int64(FORMAT_VERSION),
         "category": np.str_(graph.category),
         "names": np.array([n.name for n in graph.nodes], dtype=np.str_),
@@ -127,7 +127,7 @@ def save_graph(graph: CategoryGraph, path: Path) -> Path:
         "lattice": np.stack([n.lattice for n in graph.nodes]).astype(np.float64),
         "neighbor_offsets": _offsets([len(nb) for nb in graph.neighbors]),
         "neighbors": np.concatenate(graph.neighbors).astype(np.int32),
-        "correspondence_offsets": _offsets([len(n.vertices) for n, nb in zip(graph.nodes, graph.neighbors)
+        "correspondence_offsets": _offsets([len(n.vertices) for n, nb in zip(graph.nodes, graph.neighbors, strict=True)
                                             for _ in nb]),
         "correspondences": np.concatenate([c.reshape(-1, 3) for c in graph.correspondences]).astype(np.float32),
         "pairwise_dp": graph.pairwise_dp.astype(np.float32),
@@ -142,7 +142,7 @@ def save_graph(graph: CategoryGraph, path: Path) -> Path:
     fd, tmp = tempfile.mkstemp(prefix=".graph-", suffix=".npz", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, **arrays)
+            np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
@@ -179,7 +179,8 @@ def load_graph(path: Path) -> CategoryGraph:
     graph = CategoryGraph(
         category=str(a["category"]), nodes=nodes, neighbors=neighbors, correspondences=correspondences,
         pairwise_dp=a["pairwise_dp"].astype(np.float64), pairwise_error=a["pairwise_error"].astype(np.float64),
-        pairwise_error_initial=a["pairwise_error_initial"].astype(np.float64) if "pairwise_error_initial" in a else None,
+        pairwise_error_initial=(a["pairwise_error_initial"].astype(np.float64)
+                                if "pairwise_error_initial" in a else None),
         edge_threshold=float(a.get("edge_threshold", np.nan)),
         build_info=json.loads(str(a["build_info"])) if "build_info" in a else {},
     )

@@ -15,13 +15,13 @@ def test_graph_round_trip(tmp_path):
         assert z["vertices"].dtype == np.float32 and z["lattice"].dtype == np.float64
     h = load_graph(path)
     assert h.category == "test" and h.n_nodes == 4 and h.build_info == {"seed": 3}
-    for a, b in zip(g.nodes, h.nodes):
+    for a, b in zip(g.nodes, h.nodes, strict=True):
         np.testing.assert_allclose(b.vertices, a.vertices, atol=1e-7)
         np.testing.assert_array_equal(b.faces, a.faces)
         np.testing.assert_array_equal(b.lattice, a.lattice)
-    for a, b in zip(g.neighbors, h.neighbors):
+    for a, b in zip(g.neighbors, h.neighbors, strict=True):
         np.testing.assert_array_equal(a, b)
-    for a, b in zip(g.correspondences, h.correspondences):
+    for a, b in zip(g.correspondences, h.correspondences, strict=True):
         np.testing.assert_allclose(b, a, atol=1e-6)
 
 
