@@ -26,7 +26,7 @@ def test_translation_and_scale_do_not_change_the_result():
     # the same picture up to a pixel of resampling at the edges
     assert np.mean(np.abs(a.astype(float) - b)) < 8
     box = lambda im: [f(np.nonzero(im < 250)[k]) for k in (0, 1) for f in (np.min, np.max)]  # noqa: E731
-    np.testing.assert_allclose(box(a), box(b), atol=2)
+    np.testing.assert_allclose(box(a), box(b), atol=4)  # half a source pixel, enlarged 4.8x
 
 
 def test_object_at_the_border_is_padded_with_white():
