@@ -75,6 +75,24 @@ def cmd_graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_data(args: argparse.Namespace) -> int:
+    from training.data.write import DataSettings, write_dataset
+
+    graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
+    settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size)
+    from tqdm import tqdm
+
+    with tqdm(total=args.count, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
+        manifest = write_dataset(graph_path, args.out, settings, workers=args.workers, progress=bar.update)
+    if args.sheet:
+        from training.data.sheet import sample_sheet
+
+        print(f"contact sheet: {sample_sheet(args.out, args.out / 'samples.png')}")
+    print(f"{manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
+          f"in {len(manifest['shards'])} shards written to {args.out} in {manifest['seconds']} s")
+    return 0
+
+
 def _axis(text: str) -> str:
     from service.geometry.frame import parse_axis
 
@@ -123,6 +141,16 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--skip-bad", action="store_true", help="skip unusable mesh files with a warning")
     g.add_argument("--no-plot", action="store_true")
     g.set_defaults(func=cmd_graph)
+
+    d = sub.add_parser("data", help="render a synthetic training set of a category graph")
+    d.add_argument("--graph", type=Path, required=True, help="graph.npz or the folder holding it")
+    d.add_argument("--count", type=int, default=5000)
+    d.add_argument("--out", type=Path, required=True)
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
+    d.add_argument("--shard-size", type=int, default=500)
+    d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
+    d.set_defaults(func=cmd_data)
     return p
 
 

@@ -17,6 +17,7 @@ import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
+import numpy as np
 import trimesh
 from PIL import Image, ImageDraw, ImageFont
 
@@ -55,20 +56,30 @@ def contact_sheet(meshes: Sequence[tuple[str, trimesh.Trimesh]], path: str | os.
     """
     if not meshes:
         raise ValueError("contact_sheet needs at least one mesh")
+    width, height = tile
+    tiles = [(str(name), MeshRenderer(mesh, width=width, height=height, supersample=supersample).render(view))
+             for name, mesh in meshes]
+    return image_sheet(tiles, path, columns=columns)
+
+
+def image_sheet(tiles: Sequence[tuple[str, np.ndarray]], path: str | os.PathLike[str], columns: int = 6) -> Path:
+    """Write labelled grey images (each (h, w) uint8, all the same size) row by row as one PNG,
+    each label under its tile; written to a temporary file, then renamed."""
+    if not tiles:
+        raise ValueError("a sheet needs at least one tile")
     if columns < 1:
         raise ValueError(f"columns must be at least 1, got {columns}")
-    width, height = tile
-    cols = min(columns, len(meshes))
-    rows = math.ceil(len(meshes) / cols)
+    height, width = tiles[0][1].shape
+    cols = min(columns, len(tiles))
+    rows = math.ceil(len(tiles) / cols)
     cell_h = height + LABEL_HEIGHT
     sheet = Image.new("L", (cols * width, rows * cell_h), 255)
     draw = ImageDraw.Draw(sheet)
     font = ImageFont.load_default()
-    for i, (name, mesh) in enumerate(meshes):
+    for i, (name, image) in enumerate(tiles):
         x, y = (i % cols) * width, (i // cols) * cell_h
-        image = MeshRenderer(mesh, width=width, height=height, supersample=supersample).render(view)
-        sheet.paste(Image.fromarray(image), (x, y))
-        label = _fit(draw, font, str(name), width - 4)
+        sheet.paste(Image.fromarray(np.asarray(image, np.uint8)), (x, y))
+        label = _fit(draw, font, name, width - 4)
         text_w = draw.textlength(label, font=font)
         draw.text((x + (width - text_w) / 2, y + height + 2), label, fill=0, font=font)
         if i % cols:  # thin separator between neighbouring tiles

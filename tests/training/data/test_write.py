@@ -1,0 +1,135 @@
+import io
+import json
+
+import numpy as np
+import pytest
+import trimesh
+from PIL import Image
+
+from service.geometry.frame import to_canonical
+from service.geometry.graph import load_graph, save_graph
+from service.geometry.reconstruct import reconstruct
+from service.imaging.preprocess import preprocess
+from training.data import sampler
+from training.data.dataset import load_dataset
+from training.data.render import MeshRenderer, View
+from training.data.sheet import sample_sheet
+from training.data.write import DataSettings, DatasetError, render_sample, write_dataset
+from training.graph import fit
+from training.graph.build import GraphSettings, InputMesh, build_graph
+
+
+@pytest.fixture(scope="module")
+def graph_path(tmp_path_factory):
+    rng = np.random.default_rng(3)
+    meshes = []
+    for i in range(4):
+        base = [trimesh.creation.icosphere(2), trimesh.creation.box().subdivide().subdivide(),
+                trimesh.creation.capsule(1.0, 0.4, count=[12, 12]), trimesh.creation.cylinder(0.5, 1.5, sections=24)][i]
+        meshes.append(InputMesh(f"m{i}", to_canonical(base.vertices * rng.uniform(0.5, 1.5, 3)), np.asarray(base.faces)))
+    settings = GraphSettings(fit=fit.FitSettings(iterations=5, n_source_samples=500, n_target_samples=500, n_eval=500),
+                             min_degree=2, max_degree=3)
+    g = build_graph("car", meshes, settings, workers=1)
+    return save_graph(g, tmp_path_factory.mktemp("graph") / "graph.npz")
+
+
+SMALL = DataSettings(count=24, seed=5, shard_size=10)
+
+
+@pytest.fixture(scope="module")
+def dataset_dir(graph_path, tmp_path_factory):
+    out = tmp_path_factory.mktemp("data")
+    write_dataset(graph_path, out, SMALL, workers=1)
+    return out
+
+
+def test_layout_split_and_manifest(dataset_dir, graph_path):
+    d = load_dataset(dataset_dir)
+    K = load_graph(graph_path).n_nodes
+    assert len(d) == 24 and d.images.shape == (24, 220, 220) and d.images.dtype == np.uint8
+    assert d.kappa.shape == (24, 96 + K) and d.index.dtype == np.int64 and d.view.shape == (24, 4)
+    np.testing.assert_array_equal(d.sample_id, np.arange(24))
+    assert (d.split == 1).sum() == 7 and len(d.train()) == 17
+    m = json.loads((dataset_dir / "manifest.json").read_text())
+    assert m["seed"] == 5 and len(m["shards"]) == 3 and m["split"] == {**m["split"], "train": 17, "test": 7}
+    assert len(m["graph_sha256"]) == 64
+    np.testing.assert_allclose(d.kappa[:, 96:].sum(axis=1), 1.0, atol=1e-5)
+    for c, a in zip(d.index, d.kappa[:, 96:], strict=True):  # alphas live on Omega_c + {c}
+        g = load_graph(graph_path)
+        support = set(np.flatnonzero(a)) - {c}
+        assert support <= set(g.neighbors[c].tolist())
+
+
+def test_same_seed_same_set_whatever_the_workers(dataset_dir, graph_path, tmp_path):
+    write_dataset(graph_path, tmp_path, SMALL, workers=2)
+    a, b = load_dataset(dataset_dir), load_dataset(tmp_path)
+    np.testing.assert_array_equal(a.images, b.images)
+    np.testing.assert_array_equal(a.kappa, b.kappa)
+    np.testing.assert_array_equal(a.index, b.index)
+    np.testing.assert_array_equal(a.split, b.split)
+
+
+def test_sample_image_is_the_render_of_reconstruct(dataset_dir, graph_path):
+    d = load_dataset(dataset_dir)
+    g = load_graph(graph_path)
+    for i in (0, 7, 19):
+        rec = reconstruct(g, int(d.index[i]), d.kappa[i].astype(np.float64))
+        view = View(*map(float, d.view[i]))
+        image = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(view)
+        again = preprocess(image)
+        # kappa is stored as float32: the re-rendered picture may differ in a few edge pixels
+        assert np.mean(again != d.images[i]) < 0.01
+
+
+def test_images_are_whole_lit_and_on_white(dataset_dir, graph_path):
+    d = load_dataset(dataset_dir)
+    g = load_graph(graph_path)
+    prior = sampler.fit_displacement_prior(g, SMALL.sampler, seed=SMALL.seed)
+    for img in d.images:
+        assert (img < 250).mean() > 0.1  # not blank
+        assert (img[0] == 255).all() and (img[-1] == 255).all() and (img[:, 0] == 255).all()
+        assert len(np.unique(img[img < 250])) > 3  # shaded, not a flat silhouette
+    for sid in range(5):  # the raw renders never touch the frame either
+        rng = sampler.sample_rng(SMALL.seed, sid)
+        node, kappa = sampler.sample_parameters(g, prior, SMALL.sampler, rng)
+        from training.data.write import sample_view
+
+        rec = reconstruct(g, node, kappa)
+        _, mask = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(
+            sample_view("car", rng), return_mask=True)
+        assert mask.any() and not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
+
+
+def test_preprocessing_of_the_png_equals_the_set(graph_path):
+    g = load_graph(graph_path)
+    prior = sampler.fit_displacement_prior(g, SMALL.sampler, seed=SMALL.seed)
+    rng = sampler.sample_rng(SMALL.seed, 3)
+    node, kappa = sampler.sample_parameters(g, prior, SMALL.sampler, rng)
+    from training.data.write import sample_view
+
+    view = sample_view("car", rng)
+    rec = reconstruct(g, node, kappa)
+    image = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(view)
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="PNG")
+    served = preprocess(np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("L")))
+    _, _, stored, _ = render_sample(g, prior, SMALL, 3)
+    np.testing.assert_array_equal(served, stored)
+
+
+def test_resume_keeps_complete_shards_and_refuses_a_foreign_set(dataset_dir, graph_path, tmp_path):
+    write_dataset(graph_path, tmp_path, SMALL, workers=1)
+    before = json.loads((tmp_path / "manifest.json").read_text())["shards"]
+    (tmp_path / "manifest.json").unlink()
+    (tmp_path / "shard-00001.npz").unlink()
+    (tmp_path / "shard-00002.npz").write_bytes(b"truncated")
+    write_dataset(graph_path, tmp_path, SMALL, workers=1)
+    assert json.loads((tmp_path / "manifest.json").read_text())["shards"] == before
+    with pytest.raises(DatasetError, match="different data set"):
+        write_dataset(graph_path, tmp_path, DataSettings(count=30, seed=5, shard_size=10), workers=1)
+
+
+def test_contact_sheet_of_samples(dataset_dir, tmp_path):
+    path = sample_sheet(dataset_dir, tmp_path / "samples.png", count=12)
+    with Image.open(path) as im:
+        assert im.size[0] == 6 * 220 and np.asarray(im).min() < 100

@@ -1,0 +1,78 @@
+"""The synthetic data set on disk, and its loader.
+
+``DIR/manifest.json``: format_version, category, nodes K, graph_sha256 (the graph.npz used),
+seed, count, image {height 220, width 220, dtype uint8, preprocessing}, render, sampler,
+split {train, test}, shards [{file, count, sha256}].
+
+``DIR/shard-NNNNN.npz`` (loads with ``allow_pickle=False``):
+
+==============  ======================  ===========================================================
+``images``      (n, 220, 220) uint8     ``service.imaging.preprocess.preprocess`` of the render
+``index``       (n,) int64              the node c, an integer label in 0..K-1
+``kappa``       (n, 96 + K) float32     dP (32 x 3 row-major) then alphas over all K nodes
+``view``        (n, 4) float32          azimuth, elevation, distance, fov of the camera
+``sample_id``   (n,) int64              0..count-1
+``split``       (n,) uint8              0 train (70 %), 1 test (30 %), fixed by the seed
+==============  ======================  ===========================================================
+
+A sample's ground-truth mesh is ``reconstruct(load_graph(graph.npz), index, kappa).final``.
+"""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from service.errors import Image2MeshError
+
+FORMAT_VERSION = 1
+MANIFEST = "manifest.json"
+FIELDS = ("images", "index", "kappa", "view", "sample_id", "split")
+
+
+def shard_name(shard: int) -> str:
+    return f"shard-{shard:05d}.npz"
+
+
+@dataclass(frozen=True)
+class Dataset:
+    images: np.ndarray
+    index: np.ndarray
+    kappa: np.ndarray
+    view: np.ndarray
+    sample_id: np.ndarray
+    split: np.ndarray
+    manifest: dict
+
+    def __len__(self) -> int:
+        return len(self.index)
+
+    def subset(self, mask: np.ndarray) -> Dataset:
+        return Dataset(*(getattr(self, f)[mask] for f in FIELDS), manifest=self.manifest)
+
+    def train(self) -> Dataset:
+        return self.subset(self.split == 0)
+
+    def test(self) -> Dataset:
+        return self.subset(self.split == 1)
+
+
+def load_dataset(folder: Path) -> Dataset:
+    """All shards of a complete set, concatenated in sample order; Image2MeshError if incomplete."""
+    folder = Path(folder)
+    mpath = folder / MANIFEST
+    if not mpath.is_file():
+        raise Image2MeshError(f"{folder}: no {MANIFEST}; is the data set complete?")
+    manifest = json.loads(mpath.read_text())
+    if manifest.get("format_version") != FORMAT_VERSION:
+        raise Image2MeshError(f"{mpath}: format_version {manifest.get('format_version')}, want {FORMAT_VERSION}")
+    parts: dict[str, list[np.ndarray]] = {f: [] for f in FIELDS}
+    for shard in manifest["shards"]:
+        with np.load(folder / shard["file"], allow_pickle=False) as z:
+            for f in FIELDS:
+                parts[f].append(z[f])
+    arrays = {f: np.concatenate(v) for f, v in parts.items()}
+    order = np.argsort(arrays["sample_id"], kind="stable")
+    return Dataset(**{f: a[order] for f, a in arrays.items()}, manifest=manifest)

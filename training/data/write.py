@@ -1,0 +1,209 @@
+"""Write a synthetic training set of a category graph (paper section 3.2; format in ``dataset``).
+
+Each sample: (c, kappa) from ``sampler``; its ground-truth mesh is the service's own
+``reconstruct(graph, c, kappa).final``; rendered by ``render.MeshRenderer`` (grayscale Lambert,
+white background, 256 x 192 as in the paper) from a random viewpoint of the category's range
+(``VIEW_RANGES``); then ``service.imaging.preprocess.preprocess`` on the rendered image alone,
+exactly what the service does to the same picture sent with ``background=none`` (object pixels
+are at most 204, so the white-level mask equals the renderer's object mask).
+
+Shards of ``shard_size`` samples are written by worker processes, each to a temporary file then
+renamed; the manifest comes last. Rerunning with the same graph, seed and count keeps the shards
+already complete (checked by their sha256) and writes only the missing ones, so an interrupted
+run resumes. An output folder holding a different set is refused, never overwritten.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import tempfile
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from threadpoolctl import threadpool_limits
+
+from service.errors import Image2MeshError
+from service.geometry.graph import CategoryGraph, load_graph
+from service.geometry.reconstruct import reconstruct
+from service.imaging.preprocess import SIZE, preprocess
+
+from . import sampler
+from .dataset import FORMAT_VERSION, MANIFEST, shard_name
+from .render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
+
+#: (elevation low, high) in degrees per category; azimuth is uniform all round everywhere
+VIEW_RANGES: dict[str, tuple[float, float]] = {
+    "aeroplane": (-15.0, 45.0),
+    "chair": (5.0, 40.0),
+    "diningtable": (5.0, 40.0),
+    "sofa": (5.0, 40.0),
+}
+DEFAULT_ELEVATION = (0.0, 30.0)
+DISTANCE = (1.9, 2.6)
+FOV = 30.0
+TEST_FRACTION = 0.3
+
+
+class DatasetError(Image2MeshError):
+    """An output folder or input that the data writer cannot use."""
+
+
+@dataclass(frozen=True)
+class DataSettings:
+    count: int = 5000
+    seed: int = 0
+    shard_size: int = 500
+    sampler: sampler.SamplerSettings = field(default_factory=sampler.SamplerSettings)
+
+
+def sample_view(category: str, rng: np.random.Generator) -> View:
+    lo, hi = VIEW_RANGES.get(category, DEFAULT_ELEVATION)
+    return View(azimuth=float(rng.uniform(0, 360)), elevation=float(rng.uniform(lo, hi)),
+                distance=float(rng.uniform(*DISTANCE)), fov=FOV)
+
+
+def test_split(count: int, seed: int) -> np.ndarray:
+    """(count,) uint8: 1 for the test samples, a fixed 30 % chosen by ``seed``."""
+    order = np.random.default_rng([seed, 0x5E7]).permutation(count)
+    split = np.zeros(count, np.uint8)
+    split[order[: int(round(TEST_FRACTION * count))]] = 1
+    return split
+
+
+def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settings: DataSettings,
+                  sample_id: int) -> tuple[int, np.ndarray, np.ndarray, View]:
+    """(c, kappa (96 + K,), image (220, 220) uint8, view) of one sample."""
+    rng = sampler.sample_rng(settings.seed, sample_id)
+    node, kappa = sampler.sample_parameters(graph, prior, settings.sampler, rng)
+    view = sample_view(graph.category, rng)
+    rec = reconstruct(graph, node, kappa)
+    mesh = trimesh.Trimesh(rec.final, rec.faces, process=False)
+    image = MeshRenderer(mesh, width=DEFAULT_WIDTH, height=DEFAULT_HEIGHT).render(view)
+    return node, kappa, preprocess(image), view
+
+
+# Set in the parent before the workers fork; read-only in the workers.
+_STATE: dict = {}
+
+
+def _write_shard(shard: int) -> dict:
+    graph, prior, settings, out, split = (_STATE[k] for k in ("graph", "prior", "settings", "out", "split"))
+    ids = np.arange(shard * settings.shard_size, min((shard + 1) * settings.shard_size, settings.count))
+    n, K = len(ids), graph.n_nodes
+    images = np.empty((n, SIZE, SIZE), np.uint8)
+    index = np.empty(n, np.int64)
+    kappa = np.empty((n, 96 + K), np.float32)
+    views = np.empty((n, 4), np.float32)
+    with threadpool_limits(1):
+        for j, sid in enumerate(ids):
+            index[j], kappa[j], images[j], v = render_sample(graph, prior, settings, int(sid))
+            views[j] = (v.azimuth, v.elevation, v.distance, v.fov)
+    path = out / shard_name(shard)
+    fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=out)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, images=images, index=index, kappa=kappa, view=views, sample_id=ids.astype(np.int64),
+                                split=split[ids])
+        os.replace(tmp, path)
+    finally:
+        Path(tmp).unlink(missing_ok=True)
+    return {"file": path.name, "count": int(n), "sha256": file_sha256(path)}
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> dict:
+    return {"format_version": FORMAT_VERSION, "category": category, "nodes": K, "graph_sha256": graph_sha,
+            "seed": settings.seed, "count": settings.count, "shard_size": settings.shard_size,
+            "sampler": sampler.describe(settings.sampler)}
+
+
+def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,
+                  progress: Callable[[int], None] | None = None) -> dict:
+    """Write (or complete) the set; returns the manifest. ``progress(n)`` after each shard of n."""
+    if settings.count < 1:
+        raise DatasetError(f"count must be at least 1, got {settings.count}")
+    graph_path = Path(graph_path)
+    graph = load_graph(graph_path)
+    graph_sha = file_sha256(graph_path)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    identity = _identity(graph_sha, settings, graph.category, graph.n_nodes)
+    progress_file = out / ".progress.json"
+    for existing in (out / MANIFEST, progress_file):
+        if existing.exists():
+            old = json.loads(existing.read_text())
+            if {k: old.get(k) for k in identity} != identity:
+                raise DatasetError(f"{out} already holds a different data set ({existing.name}); choose another --out")
+    t0 = time.perf_counter()
+    tmp = progress_file.with_suffix(".tmp")
+    tmp.write_text(json.dumps(identity))
+    tmp.replace(progress_file)
+    n_shards = -(-settings.count // settings.shard_size)
+    split = test_split(settings.count, settings.seed)
+    done: dict[int, dict] = {}
+    for s in range(n_shards):  # resume: keep complete shards of this very set
+        p = out / shard_name(s)
+        if p.exists():
+            try:
+                with np.load(p, allow_pickle=False) as z:
+                    ok = len(z["sample_id"]) == min(settings.shard_size, settings.count - s * settings.shard_size)
+            except Exception:  # a damaged shard is simply written again
+                ok = False
+            if ok:
+                done[s] = {"file": p.name, "count": int(min(settings.shard_size, settings.count - s * settings.shard_size)),
+                           "sha256": file_sha256(p)}
+                if progress:
+                    progress(done[s]["count"])
+    todo = [s for s in range(n_shards) if s not in done]
+    prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
+    _STATE.update(graph=graph, prior=prior, settings=settings, out=out, split=split)
+    workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
+    try:
+        if workers == 1 or len(todo) <= 1:
+            results = map(_write_shard, todo)
+            pool = None
+        else:
+            pool = mp.get_context("fork").Pool(workers)
+            results = pool.imap_unordered(_write_shard, todo)
+        try:
+            for info in results:
+                done[int(info["file"].split("-")[1].split(".")[0])] = info
+                if progress:
+                    progress(info["count"])
+        finally:
+            if pool is not None:
+                pool.terminate()
+    finally:
+        _STATE.clear()
+    manifest = {
+        **identity,
+        "graph_path": str(graph_path),
+        "image": {"height": SIZE, "width": SIZE, "dtype": "uint8", "preprocessing": "service.imaging.preprocess"},
+        "render": {"renderer": "trimesh+embree ray casting, Lambert headlight, two-sided",
+                   "width": DEFAULT_WIDTH, "height": DEFAULT_HEIGHT, "azimuth": [0.0, 360.0],
+                   "elevation": list(VIEW_RANGES.get(graph.category, DEFAULT_ELEVATION)),
+                   "distance": list(DISTANCE), "fov": FOV},
+        "split": {"train": int((split == 0).sum()), "test": int((split == 1).sum()), "rule": "seeded permutation",
+                  "test_fraction": TEST_FRACTION},
+        "shards": [done[s] for s in range(n_shards)],
+        "settings": asdict(settings),
+        "seconds": round(time.perf_counter() - t0, 2),
+    }
+    tmp = (out / MANIFEST).with_suffix(".tmp")
+    tmp.write_text(json.dumps(manifest, indent=2) + "\n")
+    tmp.replace(out / MANIFEST)
+    progress_file.unlink(missing_ok=True)
+    return manifest
