@@ -31,8 +31,7 @@ def cmd_shapes(args: argparse.Namespace) -> int:
         from training.shapes import generate
         from training.shapes.sheet import contact_sheet
 
-        sheet = contact_sheet([(s.name, s.mesh) for s in generate(args.category, args.count, args.seed)],
-                              args.out / f"{args.category}_sheet.png")
+        sheet = contact_sheet([(s.name, s.mesh) for s in generate(args.category, args.count, args.seed)], args.sheet)
         print(f"contact sheet: {sheet}")
     return 0
 
@@ -117,7 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
                    help="default: the paper's graph size (30; bicycle 21, motorbike 27)")
     s.add_argument("--seed", type=int, default=0)
     s.add_argument("--out", type=Path, required=True)
-    s.add_argument("--sheet", action="store_true", help="also render a contact sheet PNG")
+    s.add_argument("--sheet", type=Path, default=None, metavar="PNG",
+                   help="also render a contact sheet of the models (three-quarter view) to this PNG")
     s.set_defaults(func=cmd_shapes)
 
     g = sub.add_parser("graph", help="build a category graph (graph.npz, graph.json, graph.png)")

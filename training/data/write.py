@@ -163,8 +163,8 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
             except Exception:  # a damaged shard is simply written again
                 ok = False
             if ok:
-                done[s] = {"file": p.name, "count": int(min(settings.shard_size, settings.count - s * settings.shard_size)),
-                           "sha256": file_sha256(p)}
+                n = int(min(settings.shard_size, settings.count - s * settings.shard_size))
+                done[s] = {"file": p.name, "count": n, "sha256": file_sha256(p)}
                 if progress:
                     progress(done[s]["count"])
     todo = [s for s in range(n_shards) if s not in done]

@@ -14,7 +14,7 @@ from training.data import sampler
 from training.data.dataset import load_dataset
 from training.data.render import MeshRenderer, View
 from training.data.sheet import sample_sheet
-from training.data.write import DataSettings, DatasetError, render_sample, write_dataset
+from training.data.write import DatasetError, DataSettings, render_sample, write_dataset
 from training.graph import fit
 from training.graph.build import GraphSettings, InputMesh, build_graph
 
@@ -26,7 +26,8 @@ def graph_path(tmp_path_factory):
     for i in range(4):
         base = [trimesh.creation.icosphere(2), trimesh.creation.box().subdivide().subdivide(),
                 trimesh.creation.capsule(1.0, 0.4, count=[12, 12]), trimesh.creation.cylinder(0.5, 1.5, sections=24)][i]
-        meshes.append(InputMesh(f"m{i}", to_canonical(base.vertices * rng.uniform(0.5, 1.5, 3)), np.asarray(base.faces)))
+        v = to_canonical(base.vertices * rng.uniform(0.5, 1.5, 3))
+        meshes.append(InputMesh(f"m{i}", v, np.asarray(base.faces)))
     settings = GraphSettings(fit=fit.FitSettings(iterations=5, n_source_samples=500, n_target_samples=500, n_eval=500),
                              min_degree=2, max_degree=3)
     g = build_graph("car", meshes, settings, workers=1)
