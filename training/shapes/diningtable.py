@@ -1,0 +1,508 @@
+"""Dining tables: rectangular, long six-legged, round pedestal, oval, trestle and square tables.
+
+Convention: the floor is y = 0, the top surface at the table height (0.72-0.78 m); a table's long
+side lies along X, so a diner sits at -Z facing +Z (the front is -Z). Tops are convex plans
+(rounded rectangle, circle, ellipse, stadium) given as ``plan(inset) -> (n, 2)`` outlines in the
+(x, z) plane and built as the convex hull of stacked rings, which gives square, bevelled or
+rounded edges for free. Legs are square, tapered (inner faces), turned (a revolved lathe profile
+under a square block) or splayed round; aprons and stretchers are optional. Everything is built
+in metres at x >= 0 (or centred on X = 0) and mirrored.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from .parts import CrossSection, Manifold, box, cylinder_between, extrude_profile_x, hull, to_trimesh, union
+
+VARIANTS: tuple[str, ...] = ("four_leg", "six_leg", "round_pedestal", "oval", "trestle", "square")
+
+Plan = Callable[[float], np.ndarray]
+
+#: lathe segments: even, so a revolved part centred on X = 0 is itself mirror-symmetric
+LATHE_SEGMENTS = 16
+#: a model with fewer vertices is refined (flat faces split) so that an FFD bends its top and legs
+MIN_VERTICES = 1800
+
+
+# ----------------------------------------------------------------------------------- primitives
+
+def _lathe(profile_ry: np.ndarray, x: float, z: float, y0: float = 0.0,
+           segments: int = LATHE_SEGMENTS) -> Manifold:
+    """Solid of revolution about a vertical axis at (x, z): ``profile_ry`` (n, 2) of (radius, height)."""
+    cs = CrossSection([np.asarray(profile_ry, float).tolist()])
+    return Manifold.revolve(cs, segments).rotate((-90.0, 0.0, 0.0)).translate((x, y0, z))
+
+
+def _rail(p0, p1, width: float, height: float) -> Manifold:
+    """A horizontal beam of section ``width`` x ``height`` from p0 to p1 (3,), ends included."""
+    return hull([box(p0, (width, height, width)), box(p1, (width, height, width))])
+
+
+def _sym(side: list[Manifold], centre: list[Manifold] = ()) -> list[Manifold]:
+    """Parts at x > 0, their mirror images, and the parts already centred on X = 0."""
+    return side + [p.mirror((1.0, 0.0, 0.0)) for p in side] + list(centre)
+
+
+# ------------------------------------------------------------------------------ mesh finishing
+# (general tools, also used by the sofas; they would sit well in parts.py)
+
+def split_long_edges(vertices: np.ndarray, faces: np.ndarray,
+                     max_length: float) -> tuple[np.ndarray, np.ndarray]:
+    """Bisect every edge longer than ``max_length`` until none is, keeping the mesh conforming.
+
+    An edge is split (at its midpoint) or not for both faces that share it, so a watertight mesh
+    stays watertight; every new triangle lies inside an old one, so the surface does not move.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64, counter-clockwise from outside
+
+    Returns
+    -------
+    vertices : (n', 3) float64, the first n unchanged
+    faces : (m', 3) int64, with the orientation of their parents
+    """
+    v, f = np.asarray(vertices, float), np.asarray(faces, np.int64)
+    roll = np.array([[0, 1, 2], [1, 2, 0], [2, 0, 1]])
+    for _ in range(12):
+        edges = np.sort(f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
+        key, inv = np.unique(edges[:, 0] * len(v) + edges[:, 1], return_inverse=True)
+        uniq = np.c_[key // len(v), key % len(v)]
+        long = np.linalg.norm(v[uniq[:, 0]] - v[uniq[:, 1]], axis=1) > max_length
+        if not long.any():
+            break
+        mid = np.full(len(uniq), -1)
+        mid[long] = len(v) + np.arange(long.sum())
+        v = np.vstack([v, (v[uniq[long, 0]] + v[uniq[long, 1]]) / 2])
+        m = mid[inv.reshape(-1)].reshape(-1, 3)  # midpoint of edge (0,1), (1,2), (2,0) or -1
+        split = m >= 0
+        count = split.sum(axis=1)
+        # rotate each face so that edge 0 is the split one (1 split) or edge 2 the whole one (2 splits)
+        r = np.where(count == 1, np.argmax(split, axis=1), (np.argmin(split, axis=1) + 1) % 3)
+        r[count != 1] = np.where(count[count != 1] == 2, r[count != 1], 0)
+        idx = roll[r]
+        fa = np.take_along_axis(f, idx, axis=1)
+        ma = np.take_along_axis(m, idx, axis=1)
+        a, b, c = fa.T
+        m0, m1, m2 = ma.T
+        out = [f[count == 0]]
+        one = count == 1
+        out += [np.c_[a, m0, c][one], np.c_[m0, b, c][one]]
+        two = count == 2
+        short = np.linalg.norm(v[a] - v[m1], axis=1) < np.linalg.norm(v[m0] - v[c], axis=1)
+        out += [np.c_[m0, b, m1][two], np.c_[a, m0, m1][two & short], np.c_[a, m1, c][two & short],
+                np.c_[a, m0, c][two & ~short], np.c_[m0, m1, c][two & ~short]]
+        three = count == 3
+        out += [np.c_[a, m0, m2][three], np.c_[m0, b, m1][three], np.c_[m2, m1, c][three],
+                np.c_[m0, m1, m2][three]]
+        f = np.vstack(out)
+    return v, f
+
+
+def flip_caps(vertices: np.ndarray, faces: np.ndarray, min_height: float) -> np.ndarray:
+    """Remove "caps", triangles whose third vertex lies on their longest edge (booleans leave them
+    where features of two parts line up), by flipping that edge into the neighbouring triangle.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float64
+    faces : (m, 3) int64 of a closed, oriented mesh
+    min_height : float
+        A triangle whose height over its longest edge is below this is a cap.
+
+    Returns
+    -------
+    faces : (m, 3) int64, still closed and oriented; the surface moves by less than ``min_height``.
+    """
+    f = np.array(faces, np.int64)
+    for _ in range(4):
+        tri = vertices[f]
+        edges = tri[:, [1, 2, 0]] - tri  # edge i runs from vertex i to vertex i + 1
+        lengths = np.linalg.norm(edges, axis=2)
+        k = np.argmax(lengths, axis=1)
+        height = np.linalg.norm(np.cross(edges[:, 0], edges[:, 1]), axis=1) / lengths[np.arange(len(f)), k]
+        bad = np.flatnonzero(height < min_height)
+        if not len(bad):
+            break
+        done: set[int] = set()
+        for t in bad:
+            p, q, r = f[t, k[t]], f[t, (k[t] + 1) % 3], f[t, (k[t] + 2) % 3]
+            n = np.flatnonzero(((f == q) & (np.roll(f, -1, axis=1) == p)).any(axis=1))
+            if t in done or len(n) != 1 or int(n[0]) in done:
+                continue
+            s = next(x for x in f[n[0]] if x != p and x != q)
+            if s == r or min(_tri_height(vertices[[q, r, s]]), _tri_height(vertices[[r, p, s]])) < min_height:
+                continue
+            f[t], f[n[0]] = (q, r, s), (r, p, s)  # n = (q, p, s) split at r, which lies on qp
+            done |= {int(t), int(n[0])}
+    return f if _is_closed(f) else np.asarray(faces, np.int64)
+
+
+def _tri_height(tri: np.ndarray) -> float:
+    """Height of the triangle (3, 3) over its longest edge."""
+    edges = tri[[1, 2, 0]] - tri
+    longest = max(float(np.linalg.norm(edges, axis=1).max()), 1e-300)
+    return float(np.linalg.norm(np.cross(edges[0], edges[1]))) / longest
+
+
+def _is_closed(faces: np.ndarray) -> bool:
+    """Every directed edge once, each with its reverse, and no repeated vertex in a face."""
+    e = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
+    n = int(faces.max()) + 1
+    fwd, rev = e[:, 0] * n + e[:, 1], e[:, 1] * n + e[:, 0]
+    return bool((e[:, 0] != e[:, 1]).all() and len(np.unique(fwd)) == len(fwd)
+                and np.array_equal(np.sort(fwd), np.sort(rev)))
+
+
+def finish(solid: Manifold, min_vertices: int = MIN_VERTICES) -> trimesh.Trimesh:
+    """The model as a mesh without caps, its long edges split until it has ``min_vertices``.
+
+    Caps go before the splitting: flipping among the thin children of a near-cap makes new caps.
+    """
+    mesh = to_trimesh(solid)
+    diag = float(np.linalg.norm(mesh.extents))
+    v, f = mesh.vertices, flip_caps(mesh.vertices, mesh.faces, 1e-6 * diag)
+    length = 0.25 * diag
+    while len(v) < min_vertices:
+        v, f = split_long_edges(v, f, length)
+        length *= 0.85
+    return trimesh.Trimesh(v, f, process=False)
+
+
+# ---------------------------------------------------------------------------------------- tops
+
+def _rounded_rect(hx: float, hz: float, rc: float, n: int = 6) -> Plan:
+    def plan(inset: float) -> np.ndarray:
+        r = max(rc - inset, 0.0)
+        ax, az = hx - inset - r, hz - inset - r
+        pts = []
+        for cx, cz, a0 in ((ax, az, 0.0), (-ax, az, 90.0), (-ax, -az, 180.0), (ax, -az, 270.0)):
+            t = np.radians(a0 + np.linspace(0.0, 90.0, n + 1))
+            pts.append(np.c_[cx + r * np.cos(t), cz + r * np.sin(t)])
+        return np.vstack(pts)
+    return plan
+
+
+def _ellipse(a: float, b: float, n: int = 48) -> Plan:
+    t = 2 * np.pi * np.arange(n) / n  # n divisible by 4: symmetric across both axes
+    return lambda inset: np.c_[(a - inset) * np.cos(t), (b - inset) * np.sin(t)]
+
+
+def _top(plan: Plan, y_top: float, t: float, edge: str) -> Manifold:
+    """The table top between y_top - t and y_top with a square, bevelled or rounded edge."""
+    if edge == "square":
+        rings = [(y_top - t, 0.0), (y_top, 0.0)]
+    elif edge == "bevel":
+        rings = [(y_top - t, 0.9 * t), (y_top - 0.45 * t, 0.0), (y_top, 0.0)]
+    else:  # rounded: a half-round of radius t / 2
+        ang = np.radians(np.linspace(-90.0, 90.0, 7))
+        rings = [(y_top - t / 2 + t / 2 * np.sin(a), t / 2 * (1 - np.cos(a))) for a in ang]
+    pts = [np.c_[p[:, 0], np.full(len(p), y), p[:, 1]] for y, inset in rings for p in [plan(inset)]]
+    return Manifold.hull_points(np.vstack(pts))
+
+
+def _draw_top(rng: np.random.Generator, plan: Plan, height: float) -> tuple[Manifold, float]:
+    """A top of random thickness and edge; returns it and the height of its underside."""
+    t = rng.uniform(0.022, 0.035) if rng.random() < 0.5 else rng.uniform(0.045, 0.085)
+    edge = str(rng.choice(["square", "bevel", "round"]))
+    return _top(plan, height, t, edge), height - t
+
+
+# ---------------------------------------------------------------------------------------- legs
+
+@dataclass(frozen=True)
+class LegStyle:
+    kind: str            # square | tapered | turned | splayed | round
+    size: float          # side (or diameter) at the top
+    foot: float          # size at the floor, as a fraction of ``size``
+    splay: float         # outward offset of the foot (splayed legs)
+    block: float         # height of the square block of a turned leg
+    knots: np.ndarray    # turned profile: (k, 2) of (radius fraction, height fraction)
+
+
+LEG_KINDS = ("square", "tapered", "turned", "splayed", "round")
+
+
+def _draw_leg_style(rng: np.random.Generator, kinds: tuple[str, ...] = LEG_KINDS) -> LegStyle:
+    kind = str(rng.choice(kinds))
+    size = rng.uniform(0.05, 0.085) if kind != "splayed" else rng.uniform(0.045, 0.065)
+    vase = rng.uniform(0.4, 0.65)
+    knots = np.array([
+        [rng.uniform(0.55, 0.7), 0.0], [rng.uniform(0.55, 0.7), 0.05], [0.5, 0.08],
+        [rng.uniform(0.5, 0.6), 0.12], [rng.uniform(0.75, 0.95), vase], [0.5, vase + 0.12],
+        [rng.uniform(0.8, 1.0), vase + 0.17], [0.55, vase + 0.21], [0.55, 0.93], [0.95, 0.97], [0.95, 1.02],
+    ])
+    return LegStyle(kind=kind, size=size, foot=rng.uniform(0.6, 0.8), splay=rng.uniform(0.04, 0.1),
+                    block=rng.uniform(0.09, 0.14), knots=knots)
+
+
+def _leg(st: LegStyle, x: float, z: float, sx: float, sz: float, y1: float):
+    """One leg whose top centre is (x, y1, z), (sx, sz) its outward direction (signs or 0).
+
+    Returns the solid and ``axis(y) -> (x, z)``, where its centre line is at height y.
+    """
+    s = st.size
+    out = np.array([sx, sz], float)
+    if st.kind == "splayed":
+        foot = np.array([x, z]) + out * st.splay
+        solid = cylinder_between((foot[0], 0.0, foot[1]), (x, y1, z), s * st.foot / 2, s / 2,
+                                 segments=LATHE_SEGMENTS)
+        return solid, lambda y: tuple(foot + (np.array([x, z]) - foot) * y / y1)
+
+    def axis(y: float) -> tuple[float, float]:
+        return x, z
+
+    if st.kind == "square":
+        return box((x, y1 / 2, z), (s, y1, s)), axis
+    if st.kind == "tapered":  # inner faces taper, outer faces stay plumb
+        b = s * st.foot
+        shift = out * (s - b) / 2
+        return hull([box((x, y1 - 0.01, z), (s, 0.02, s)),
+                     box((x + shift[0], 0.005, z + shift[1]), (b, 0.01, b))]), axis
+    if st.kind == "round":
+        return cylinder_between((x, 0.0, z), (x, y1, z), s * st.foot / 2, s / 2,
+                                segments=LATHE_SEGMENTS), axis
+    turned_h = y1 - st.block
+    profile = np.vstack([[0.0, 0.0], st.knots * [0.5 * s, turned_h], [0.0, st.knots[-1, 1] * turned_h]])
+    return union([box((x, y1 - st.block / 2, z), (s, st.block, s)), _lathe(profile, x, z)]), axis
+
+
+def _legs_and_frame(rng: np.random.Generator, st: LegStyle, xs: list[float], lz: float, y1: float,
+                    apron: bool, stretcher: str) -> tuple[list[Manifold], list[Manifold]]:
+    """Legs at (x, +-lz) for x in ``xs`` (x >= 0; x == 0 is a centre leg), aprons and stretchers.
+
+    Returns (side parts at x > 0, parts centred on X = 0).
+    """
+    side, centre = [], []
+    axes = {}
+    for x in xs:
+        for sz in (-1.0, 1.0):
+            leg, axis = _leg(st, x, sz * lz, np.sign(x), sz, y1 + 0.004)
+            (centre if x == 0 else side).append(leg)
+            axes[(x, sz)] = axis
+    s = st.size
+    xmax = max(xs)
+    if apron:
+        ah, at = rng.uniform(0.06, 0.12), rng.uniform(0.018, 0.028)
+        back = rng.uniform(0.0, 0.012)
+        yc = y1 - ah / 2 + 0.002
+        inner = s / 2 - at / 2 - back
+        if st.kind == "splayed":
+            inner = 0.0
+        # boards end inside the legs, off their axes (where a lathe has vertices)
+        for sz in (-1.0, 1.0):
+            centre.append(box((0.0, yc, sz * (lz + inner)), (2 * xmax - 0.35 * s, ah, at)))
+        side.append(box((xmax + inner, yc, 0.0), (at, ah, 2 * lz - 0.35 * s)))
+    if stretcher != "none":
+        ys = rng.uniform(0.1, 0.22)
+        w, h = rng.uniform(0.026, 0.036), rng.uniform(0.03, 0.045)
+
+        def axis_at(x: float, sz: float) -> tuple[float, float, float]:
+            ax, az = axes[(x, sz)](ys)
+            return ax, ys, az
+
+        for x in xs:  # rails along Z between each front/back pair
+            (centre if x == 0 else side).append(_rail(axis_at(x, -1.0), axis_at(x, 1.0), w, h))
+        # rails along X end inside the rails along Z, slightly slimmer, so no faces coincide
+        if stretcher == "h":
+            ex = axis_at(xmax, 1.0)[0] - 0.3 * w
+            centre.append(_rail((-ex, ys, 0.0), (ex, ys, 0.0), 0.9 * w, 0.9 * h))
+        else:  # box: rails along X at front and back
+            for sz in (-1.0, 1.0):
+                ex, _, ez = axis_at(xmax, sz)
+                centre.append(_rail((-ex + 0.3 * w, ys, ez), (ex - 0.3 * w, ys, ez), 0.9 * w, 0.9 * h))
+    return side, centre
+
+
+# ----------------------------------------------------------------------------------- pedestals
+
+def _foot(reach: float, hub_h: float, width: float, arch: float) -> Manifold:
+    """A curved foot pointing along +Z from the axis, ``reach`` long, centred on x = 0."""
+    tip_h, pad = max(0.3 * hub_h, 0.04), 0.07 * reach
+    zt = np.linspace(0.0, reach, 9)
+    top = np.c_[zt, tip_h + (hub_h - tip_h) * (1 - zt / reach) ** 1.7]
+    zb = np.linspace(reach - pad, 0.0, 6)
+    bottom = np.c_[zb, arch * np.sin(0.5 * np.pi * (1 - zb / (reach - pad))) ** 0.6]
+    profile = np.vstack([top, [[reach, 0.0]], bottom])
+    return extrude_profile_x(profile, width)
+
+
+def _pedestal(rng: np.random.Generator, y1: float, span: float, feet: int | str,
+              x: float = 0.0, angles: list[float] | None = None) -> list[Manifold]:
+    """Column under a top (underside at y1) on feet reaching ``span`` from its axis at (x, 0)."""
+    rc = rng.uniform(0.045, 0.09)
+    style = str(rng.choice(["turned", "cylinder", "tapered", "square"]))
+    parts = []
+    hub_h = rng.uniform(0.12, 0.24)
+    if feet == "tulip":  # trumpet rising from a disc base
+        ys = np.linspace(0.0, 1.0, 10) ** 2 * (y1 - 0.04)
+        rs = rc + (span - rc) * np.exp(-ys / rng.uniform(0.05, 0.12))
+        prof = np.vstack([[0.0, 0.0], [span, 0.0], np.c_[rs, ys + 0.015],
+                          [[rc, y1 + 0.004], [0.0, y1 + 0.004]]])
+        return [_lathe(prof, x, 0.0, segments=24)]
+    if style == "turned":
+        ks = np.array([[1.3, 0.0], [1.3, 0.05], [0.8, 0.1], [rng.uniform(1.1, 1.6), rng.uniform(0.3, 0.45)],
+                       [0.7, 0.62], [rng.uniform(0.9, 1.2), 0.7], [0.75, 0.76], [0.75, 0.92],
+                       [1.2, 0.96], [1.2, 1.0]])
+        prof = np.vstack([[0.0, 0.0], ks * [rc, y1 + 0.004], [0.0, y1 + 0.004]])
+        parts.append(_lathe(prof, x, 0.0, segments=20))
+    elif style == "square":
+        parts.append(box((x, y1 / 2 + 0.002, 0.0), (1.6 * rc, y1 + 0.004, 1.6 * rc)))
+    else:
+        r0 = rc * (rng.uniform(1.3, 1.8) if style == "tapered" else 1.0)
+        parts.append(cylinder_between((x, 0.0, 0.0), (x, y1 + 0.004, 0.0), r0, rc, segments=20))
+    # a cleat under the top carries it
+    parts.append(box((x, y1 - 0.015, 0.0), (rng.uniform(0.25, 0.45) * span + rc, 0.03, 0.6 * span)))
+    if feet == "disc":
+        parts.append(_lathe(np.array([[0.0, 0.0], [span, 0.0], [span, 0.02], [0.85 * span, 0.04],
+                                      [0.0, 0.04]]), x, 0.0, segments=24))
+        return parts
+    if feet == "cross":
+        w = rng.uniform(0.06, 0.09)
+        parts.append(box((x, hub_h / 4, 0.0), (2 * span, hub_h / 2, w)))
+        parts.append(box((x, hub_h / 4, 0.0), (w, hub_h / 2, 2 * span)))
+        return parts
+    foot = _foot(span, hub_h, rng.uniform(0.055, 0.09), rng.uniform(0.1, 0.3) * hub_h)
+    if angles is None:
+        angles = ([0.0, 120.0, -120.0] if rng.random() < 0.5 else [180.0, 60.0, -60.0]) if feet == 3 \
+            else ([45.0, 135.0, -45.0, -135.0] if rng.random() < 0.6 else [0.0, 90.0, 180.0, -90.0])
+    parts += [foot.rotate((0.0, a, 0.0)).translate((x, 0.0, 0.0)) for a in angles]
+    parts.append(cylinder_between((x, 0.0, 0.0), (x, 1.08 * hub_h, 0.0), 1.25 * rc, 1.1 * rc, segments=20))
+    return parts
+
+
+# -------------------------------------------------------------------------------------- tables
+
+def _height(rng: np.random.Generator) -> float:
+    return rng.uniform(0.72, 0.78)
+
+
+def _leg_table(rng: np.random.Generator, hx: float, hz: float, plan: Plan, n_pairs: int) -> Manifold:
+    top, y1 = _draw_top(rng, plan, _height(rng))
+    st = _draw_leg_style(rng)
+    ox, oz = rng.uniform(0.02, 0.12), rng.uniform(0.02, 0.08)
+    if st.kind == "splayed":
+        ox, oz = ox + st.splay, oz + st.splay
+    lx, lz = hx - ox - st.size / 2, hz - oz - st.size / 2
+    xs = [lx, 0.0] if n_pairs == 3 else [lx]
+    apron = st.kind in ("turned", "tapered") or rng.random() < 0.6
+    stretcher = str(rng.choice(["none", "h", "box"], p=[0.5, 0.25, 0.25]))
+    side, centre = _legs_and_frame(rng, st, xs, lz, y1, apron, stretcher)
+    return union(_sym(side, centre + [top]))
+
+
+def make_four_leg(rng: np.random.Generator) -> Manifold:
+    hx, hz = rng.uniform(0.6, 1.0), rng.uniform(0.38, 0.5)
+    rc = rng.choice([0.005, rng.uniform(0.02, 0.15)])
+    return _leg_table(rng, hx, hz, _rounded_rect(hx, hz, rc), 2)
+
+
+def make_six_leg(rng: np.random.Generator) -> Manifold:
+    hx, hz = rng.uniform(1.1, 1.5), rng.uniform(0.42, 0.55)
+    rc = rng.choice([0.005, rng.uniform(0.02, 0.1)])
+    return _leg_table(rng, hx, hz, _rounded_rect(hx, hz, rc), 3)
+
+
+def make_square(rng: np.random.Generator) -> Manifold:
+    h = rng.uniform(0.4, 0.55)
+    plan = _rounded_rect(h, h, rng.choice([0.005, rng.uniform(0.02, 0.12)]))
+    if rng.random() < 0.65:
+        return _leg_table(rng, h, h, plan, 2)
+    top, y1 = _draw_top(rng, plan, _height(rng))
+    feet = str(rng.choice(["cross", "4", "disc"]))
+    return union([top] + _pedestal(rng, y1, rng.uniform(0.6, 0.8) * h, int(feet) if feet == "4" else feet))
+
+
+def make_round_pedestal(rng: np.random.Generator) -> Manifold:
+    r = rng.uniform(0.45, 0.75)
+    top, y1 = _draw_top(rng, _ellipse(r, r, 56), _height(rng))
+    drawn = str(rng.choice(["3", "4", "tulip", "disc"], p=[0.35, 0.35, 0.15, 0.15]))
+    feet: int | str = int(drawn) if drawn.isdigit() else drawn
+    span = rng.uniform(0.55, 0.8) * r if feet != "disc" else rng.uniform(0.45, 0.6) * r
+    return union([top] + _pedestal(rng, y1, span, feet))
+
+
+def make_oval(rng: np.random.Generator) -> Manifold:
+    a, b = rng.uniform(0.75, 1.2), rng.uniform(0.45, 0.6)
+    plan = _ellipse(a, b) if rng.random() < 0.6 else _rounded_rect(a, b, b)
+    if rng.random() < 0.5:  # two pedestals, each on a pair of feet along Z, joined by a stretcher
+        top, y1 = _draw_top(rng, plan, _height(rng))
+        px = rng.uniform(0.4, 0.6) * a
+        ped = _pedestal(rng, y1, rng.uniform(0.7, 0.9) * b, 2, x=px, angles=[0.0, 180.0])
+        ys = rng.uniform(0.15, 0.35)
+        return union(_sym(ped) + [top, _rail((-px, ys, 0.0), (px, ys, 0.0), 0.04, rng.uniform(0.05, 0.09))])
+    top, y1 = _draw_top(rng, plan, _height(rng))
+    st = _draw_leg_style(rng, ("tapered", "turned", "splayed", "round"))
+    lx, lz = rng.uniform(0.5, 0.62) * a, rng.uniform(0.5, 0.62) * b
+    side, centre = _legs_and_frame(rng, st, [lx], lz, y1, False, str(rng.choice(["none", "h"])))
+    if rng.random() < 0.7:  # an elliptical apron ring
+        ah, at = rng.uniform(0.06, 0.1), 0.022
+        k = float(np.hypot(lx / a, lz / b))  # the ellipse of the plan's shape through the leg centres
+        ring = _ellipse(k * a + at / 2, k * b + at / 2, 40)
+        outer = _plan_prism(ring(0.0), y1 - ah, y1 + 0.003)
+        centre.append(outer - _plan_prism(ring(at), y1 - ah - 0.01, y1 + 0.01))
+    return union(_sym(side, centre + [top]))
+
+
+def _plan_prism(outline_xz: np.ndarray, y0: float, y1: float) -> Manifold:
+    pts = [np.c_[outline_xz[:, 0], np.full(len(outline_xz), y), outline_xz[:, 1]] for y in (y0, y1)]
+    return Manifold.hull_points(np.vstack(pts))
+
+
+def make_trestle(rng: np.random.Generator) -> Manifold:
+    hx, hz = rng.uniform(0.8, 1.3), rng.uniform(0.4, 0.5)
+    plan = _rounded_rect(hx, hz, rng.choice([0.005, rng.uniform(0.02, 0.06)]))
+    top, y1 = _draw_top(rng, plan, _height(rng))
+    tx = hx - rng.uniform(0.18, 0.35)
+    thick = rng.uniform(0.05, 0.09)                  # along X
+    fl, fh = rng.uniform(0.75, 0.92) * hz, rng.uniform(0.05, 0.1)
+    cl = rng.uniform(0.7, 0.9) * hz
+    # foot and cleat: side profiles in (z, y) with chamfered ends; the foot stands on two pads
+    cham = rng.uniform(0.2, 0.8) * fh
+    relief = rng.uniform(0.0, 0.4) * fh
+    foot = extrude_profile_x([[-fl, 0.0], [-0.7 * fl, 0.0], [-0.65 * fl, relief], [0.65 * fl, relief],
+                              [0.7 * fl, 0.0], [fl, 0.0], [fl, fh - cham], [fl - cham, fh],
+                              [-fl + cham, fh], [-fl, fh - cham]], 1.3 * thick, tx)
+    ch = rng.uniform(0.04, 0.07)
+    cleat = extrude_profile_x([[-cl, y1 - 0.6 * ch], [-cl + 0.5 * ch, y1 - ch], [cl - 0.5 * ch, y1 - ch],
+                               [cl, y1 - 0.6 * ch], [cl, y1 + 0.003], [-cl, y1 + 0.003]], thick, tx)
+    side = [foot, cleat]
+    kind = str(rng.choice(["post", "twin", "x"]))
+    ys = rng.uniform(0.2, 0.45)
+    if kind == "post":
+        pw = rng.uniform(0.1, 0.22)
+        side.append(box((tx, y1 / 2, 0.0), (0.86 * thick, y1 - 0.01, pw)))
+    elif kind == "twin":
+        pz, pw = rng.uniform(0.3, 0.55) * fl, rng.uniform(0.05, 0.09)
+        side += [box((tx, y1 / 2, sz * pz), (0.86 * thick, y1 - 0.01, pw)) for sz in (-1.0, 1.0)]
+        side.append(box((tx, ys, 0.0), (thick * 0.8, rng.uniform(0.12, 0.2), 2 * pz)))
+    else:
+        bw, reach = rng.uniform(0.05, 0.08), 0.75 * min(fl, cl)
+        ys = (fh + y1 - ch) / 2
+        for sz, bt in ((-1.0, 0.8 * thick), (1.0, 0.74 * thick)):  # unequal: no coplanar faces
+            side.append(hull([box((tx, fh, -sz * reach), (bt, 0.02, bw)),
+                              box((tx, y1 - ch, sz * reach), (bt, 0.02, bw))]))
+    tenon = rng.choice([-0.45 * thick, rng.uniform(0.03, 0.07)])  # hidden, or through with a wedge
+    sw, sh = rng.uniform(0.035, 0.05), rng.uniform(0.07, 0.12)
+    centre = [top, box((0.0, ys, 0.0), (2 * (tx + thick / 2 + tenon), sh, sw))]
+    if tenon > 0:
+        side.append(box((tx + thick / 2 + tenon / 2, ys + 0.01, 0.0), (0.018, sh + 0.05, sw + 0.014)))
+    if rng.random() < 0.4:  # a long rail under the top as well
+        centre.append(box((0.0, y1 - 0.022, 0.0), (2 * tx, 0.05, 0.04)))
+    return union(_sym(side, centre))
+
+
+_MAKERS = {"four_leg": make_four_leg, "six_leg": make_six_leg, "round_pedestal": make_round_pedestal,
+           "oval": make_oval, "trestle": make_trestle, "square": make_square}
+
+
+def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
+    """One dining table of ``variant`` (see VARIANTS), in metres, +Y up, long side along X."""
+    if variant not in _MAKERS:
+        raise ValueError(f"unknown diningtable variant {variant!r}; expected one of {', '.join(VARIANTS)}")
+    return finish(_MAKERS[variant](rng))
