@@ -54,6 +54,7 @@ from scipy.spatial import cKDTree
 
 from service.errors import MeshError
 from service.geometry.frame import axis_rotation, bounding_box_normalisation, mirror_x, parse_axis
+from service.geometry.surface import face_areas, sample_points
 
 log = logging.getLogger("image2mesh.ingest")
 
@@ -383,11 +384,6 @@ def _compact(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.nd
     return vertices[used], remap[faces]
 
 
-def _face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    tri = vertices[faces]
-    return 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-
-
 def _drop_debris(vertices: np.ndarray, faces: np.ndarray, tolerances: IngestTolerances
                  ) -> tuple[np.ndarray, int, int]:
     """(mask of faces kept (m,) bool, number of parts, parts dropped); parts share a vertex."""
@@ -397,7 +393,7 @@ def _drop_debris(vertices: np.ndarray, faces: np.ndarray, tolerances: IngestTole
     _, vertex_part = csgraph.connected_components(graph, directed=False)
     part = vertex_part[faces[:, 0]]
     labels, part = np.unique(part, return_inverse=True)
-    area = np.bincount(part, weights=_face_areas(vertices, faces))
+    area = np.bincount(part, weights=face_areas(vertices, faces))
     small = np.flatnonzero(area < tolerances.debris_area * area.sum())
     small = small[np.argsort(area[small], kind="stable")]
     drop = small[np.cumsum(area[small]) <= tolerances.debris_total * area.sum()]
@@ -470,17 +466,6 @@ def _flip_parity(a: np.ndarray, b: np.ndarray, same: np.ndarray, part: np.ndarra
 # 3. canonical frame and symmetry
 
 
-def sample_surface(vertices: np.ndarray, faces: np.ndarray, count: int, seed: int = 0) -> np.ndarray:
-    """(count, 3) float64 points uniform on the surface (area-weighted faces, uniform barycentric)."""
-    rng = np.random.default_rng(seed)
-    area = _face_areas(vertices, faces)
-    index = np.searchsorted(np.cumsum(area), rng.random(count) * area.sum()).clip(0, len(faces) - 1)
-    r1, r2 = rng.random((2, count))
-    s = np.sqrt(r1)[:, None]
-    tri = vertices[faces[index]]
-    return (1 - s) * tri[:, 0] + s * (1 - r2[:, None]) * tri[:, 1] + s * r2[:, None] * tri[:, 2]
-
-
 def symmetry_error(mesh: trimesh.Trimesh, *, axis: int = 0, centre: float | None = None,
                    tolerances: IngestTolerances = TOLERANCES) -> float:
     """Mean distance of the surface mirrored across an axis-aligned plane back to the surface.
@@ -502,7 +487,8 @@ def symmetry_error(mesh: trimesh.Trimesh, *, axis: int = 0, centre: float | None
     faces = np.ascontiguousarray(mesh.faces, dtype=np.int64)
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     plane = (lo[axis] + hi[axis]) / 2 if centre is None else float(centre)
-    points = sample_surface(vertices, faces, tolerances.symmetry_samples, tolerances.symmetry_seed)
+    rng = np.random.default_rng(tolerances.symmetry_seed)
+    points = sample_points(vertices, faces, tolerances.symmetry_samples, rng)
     points[:, axis] = 2 * plane - points[:, axis]
     distance, _, _ = pcu.closest_points_on_mesh(np.ascontiguousarray(points), vertices, faces)
     return float(np.mean(distance) / np.linalg.norm(hi - lo))

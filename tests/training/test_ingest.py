@@ -13,6 +13,7 @@ from scipy.spatial import cKDTree
 
 from service.errors import MeshError
 from service.geometry.frame import axis_rotation, to_canonical
+from service.geometry.surface import sample_points
 from training import ingest
 from training.ingest import IngestedMesh, ingest_folder, ingest_mesh, load_mesh, reduce_mesh
 
@@ -293,7 +294,7 @@ def test_symmetric_mesh_of_20k_vertices_is_reduced_and_stays_exactly_symmetric(t
     assert mesh.is_watertight and mesh.is_winding_consistent and mesh.volume > 0
     _assert_canonical(mesh)
     reference = to_canonical(blob.vertices)
-    samples = ingest.sample_surface(mesh.vertices, mesh.faces, 5000)
+    samples = sample_points(mesh.vertices, mesh.faces, 5000, np.random.default_rng(0))
     gap = trimesh.Trimesh(reference, blob.faces, process=False).nearest.on_surface(samples)[1]
     assert gap.mean() < 5e-3  # the shape survives the reduction
     assert elapsed < 3.0

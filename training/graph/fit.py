@@ -26,6 +26,7 @@ import trimesh
 from scipy.spatial import cKDTree
 
 from service.geometry import ffd
+from service.geometry.surface import sample_barycentric, sample_points
 
 
 @dataclass(frozen=True)
@@ -58,18 +59,6 @@ class Prepared:
     mirror_map: np.ndarray | None  # (n,) int64: the vertex at the mirror position, None if asymmetric
 
 
-def sample_surface(vertices: np.ndarray, faces: np.ndarray, count: int,
-                   rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """Area-uniform samples: (face index (count,), barycentric (count, 3)) on the mesh."""
-    tri = vertices[faces]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    prob = area / area.sum() if area.sum() > 0 else np.full(len(faces), 1 / len(faces))
-    fid = rng.choice(len(faces), size=count, p=prob)
-    r1, r2 = np.sqrt(rng.random(count)), rng.random(count)
-    bary = np.stack([1 - r1, r1 * (1 - r2), r1 * r2], axis=1)
-    return fid, bary
-
-
 def prepare(vertices: np.ndarray, faces: np.ndarray, settings: FitSettings) -> Prepared:
     """Lattice, B, surface samples and their B rows, and a KD-tree of one canonical mesh."""
     v = np.asarray(vertices, np.float64)
@@ -79,11 +68,10 @@ def prepare(vertices: np.ndarray, faces: np.ndarray, settings: FitSettings) -> P
     P = ffd.control_points(lo, hi)
     B = ffd.bernstein_matrix(v, P)
     n_samples = max(settings.n_source_samples, settings.n_target_samples)
-    fid, bary = sample_surface(v, f, n_samples, rng)
+    fid, bary = sample_barycentric(v, f, n_samples, rng)
     Bs = np.einsum("sk,skm->sm", bary, B[f[fid]])
     samples = Bs @ P
-    fid_e, bary_e = sample_surface(v, f, settings.n_eval, rng)
-    eval_samples = np.einsum("sk,skd->sd", bary_e, v[f[fid_e]])
+    eval_samples = sample_points(v, f, settings.n_eval, rng)
     return Prepared(v, f, P, B, Bs, samples, cKDTree(samples), eval_samples, vertex_mirror_map(v))
 
 
@@ -140,8 +128,7 @@ def deformed_vertices(src: Prepared, dP: np.ndarray) -> np.ndarray:
 def surface_distance(vertices: np.ndarray, faces: np.ndarray, dst: Prepared,
                      rng: np.random.Generator, n: int) -> float:
     """Two-sided mean point-to-surface distance between a mesh and a prepared target."""
-    fid, bary = sample_surface(vertices, faces, n, rng)
-    pts = np.einsum("sk,skd->sd", bary, vertices[faces[fid]])
+    pts = sample_points(vertices, faces, n, rng)
     d_st, _, _ = pcu.closest_points_on_mesh(pts.astype(np.float64), dst.vertices, dst.faces)
     d_ts, _, _ = pcu.closest_points_on_mesh(dst.eval_samples, np.ascontiguousarray(vertices, np.float64),
                                             np.ascontiguousarray(faces))
