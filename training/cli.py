@@ -151,6 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--shard-size", type=int, default=500)
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
+
+    from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
+
+    add_service_commands(sub)
     return p
 
 

@@ -1,0 +1,114 @@
+"""``POST /reconstruct``: one image in, one mesh out (a plain ``def``: it runs in the thread pool)."""
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, File, Form, Request, Response, UploadFile
+
+from service.api.deps import MetricsDep, MultipartDep, ReconstructAuthDep, RegistryDep, SettingsDep
+from service.api.problems import problem_responses
+from service.api.schemas import ReconstructionPublic
+from service.errors import ImageTooLarge, InvalidField
+from service.imaging.background import BackgroundMode, BackgroundParams
+from service.inference.pipeline import ImageLimits, MeshFormat, export_result, reconstruct_image, server_timing
+from service.registry.operations import ModelRegistry
+from service.settings import Settings
+
+router = APIRouter(tags=["reconstruct"])
+
+DESCRIPTION = """\
+Reconstruct a 3D mesh from one photo of an object (PNG, JPEG, WebP or BMP; EXIF orientation is
+applied; transparent pixels count as white background).
+
+**Frame and scale.** Every mesh is in the canonical frame: **+Y up**, the object's **front towards
+-Z**, mirror-symmetric across X = 0, centred on its bounding-box centre and scaled so that the
+bounding-box diagonal is **1** (unitless; glTF viewers read it as metres, so it shows about one
+metre across). glTF is +Y up too, so any glTF viewer shows the GLB upright; note that glTF's own
+convention puts an asset's front towards +Z, so a viewer's default camera may look at the back.
+OBJ has no axis convention: importers that assume Z up (some CAD tools) need "Y up" chosen.
+
+`format`: `glb` (default, `model/gltf-binary`), `obj` (`model/obj`) or `json` (the fields below,
+with the stages of the paper's Figure 1 when `stages=true`). `background`: `auto` (GrabCut unless
+the image border is already near-white), `grabcut` or `none`. `category` may be left out when the
+service serves one category (or has `IMAGE2MESH_DEFAULT_CATEGORY`).
+
+Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Request-Id` and
+`Server-Timing` (per stage: decode, background, preprocess, encoder, classifier, regressor,
+geometry, export).
+"""
+
+
+RESPONSE_HEADERS = {
+    "X-Model-Category": {"description": "the category served", "schema": {"type": "string"}},
+    "X-Model-Version": {"description": "the model version that answered", "schema": {"type": "string"}},
+    "X-Template-Index": {"description": "the selected graph node", "schema": {"type": "integer"}},
+    "X-Request-Id": {"description": "the request's id (also in the logs)", "schema": {"type": "string"}},
+    "Server-Timing": {"description": "milliseconds per stage and in total", "schema": {"type": "string"}},
+}
+
+
+def _resolve_category(category: str | None, settings: Settings, registry: ModelRegistry) -> str:
+    if category:
+        return category
+    if settings.default_category:
+        return settings.default_category
+    served = registry.pool.categories()
+    if len(served) == 1:
+        return served[0]
+    raise InvalidField("category", "required: the service serves more than one category")
+
+
+def _read_upload(image: UploadFile, limit: int) -> bytes:
+    data = image.file.read(limit + 1)
+    if len(data) > limit:
+        raise ImageTooLarge(f"the image is larger than the limit of {limit} bytes", limit)
+    return data
+
+
+@router.post(
+    "/reconstruct",
+    summary="Reconstruct a mesh from one image",
+    description=DESCRIPTION,
+    response_class=Response,
+    responses={
+        200: {"description": "the mesh", "model": ReconstructionPublic, "headers": RESPONSE_HEADERS, "content": {
+            "model/gltf-binary": {"schema": {"type": "string", "format": "binary"}},
+            "model/obj": {"schema": {"type": "string"}}}},
+        **problem_responses(400, 401, 403, 404, 413, 415, 422, 503),
+    },
+)
+def reconstruct(
+    request: Request,
+    image: Annotated[UploadFile, File(description="the photo: PNG, JPEG, WebP or BMP")],
+    registry: RegistryDep,
+    settings: SettingsDep,
+    metrics: MetricsDep,
+    _auth: ReconstructAuthDep,
+    _multipart: MultipartDep,
+    category: Annotated[str | None, Form(description="e.g. car; optional with one served category")] = None,
+    mesh_format: Annotated[MeshFormat, Form(alias="format", description="glb, obj or json")] = "glb",
+    background: Annotated[BackgroundMode, Form(description="auto, grabcut or none")] = "auto",
+    stages: Annotated[bool, Form(description="json only: add the template and after-FFD meshes")] = False,
+) -> Response:
+    name = _resolve_category(category, settings, registry)
+    model = registry.model(name)
+    request.state.log.update(category=name, model_version=model.version)
+    params = BackgroundParams(white_level=settings.white_level, white_border_fraction=settings.white_border_fraction,
+                              iterations=settings.grabcut_iterations)
+    limits = ImageLimits(max_bytes=settings.max_image_bytes, max_pixels=settings.max_image_pixels)
+    result = reconstruct_image(model, _read_upload(image, settings.max_image_bytes), background=background,
+                               limits=limits, params=params)
+    out = export_result(result, mesh_format, stages=stages)
+    metrics.observe_stages(result.timings_ms)
+    metrics.reconstructions.labels(name, model.version, mesh_format).inc()
+    request.state.log.update(template_index=result.prediction.node, format=mesh_format,
+                             background=result.background)
+    headers = {
+        "X-Model-Category": name,
+        "X-Model-Version": model.version,
+        "X-Template-Index": str(result.prediction.node),
+        "Server-Timing": server_timing(result.timings_ms),
+    }
+    if mesh_format != "json":
+        headers["Content-Disposition"] = f'inline; filename="{name}.{mesh_format}"'
+    return Response(content=out.body, media_type=out.media_type, headers=headers)

@@ -1,0 +1,110 @@
+"""The API's pydantic schemas, in families (``VersionPublic`` / ``VersionsPublic``...).
+
+Built from the registry's records at the edge; ORM objects never leave the registry.
+"""
+from __future__ import annotations
+
+from datetime import datetime
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, Field
+
+
+class _FromRecord(BaseModel):
+    model_config = ConfigDict(from_attributes=True)
+
+
+class CategoryPublic(_FromRecord):
+    name: str = Field(examples=["car"])
+    active_version: str | None = Field(description="the version the registry makes active")
+    previous_version: str | None = Field(description="the version active before it (what a rollback serves)")
+    loaded_version: str | None = Field(description="the version this worker has loaded and serves")
+    versions: int = Field(description="how many versions are stored")
+
+
+class CategoriesPublic(BaseModel):
+    categories: list[CategoryPublic]
+    count: int
+
+
+class VersionPublic(_FromRecord):
+    category: str
+    version: str = Field(examples=["2026.12.14-1"])
+    status: str = Field(description="active, previous (what a rollback serves) or inactive")
+    created_at: datetime = Field(description="when the bundle was made (its manifest's created_at)")
+    pushed_at: datetime
+    pushed_by: str
+    sha256: dict[str, str] = Field(description="file name -> sha256 of the bundle's files")
+    metrics: dict[str, Any] = Field(description="the manifest's evaluation metrics")
+
+
+class VersionDetailPublic(VersionPublic):
+    manifest: dict[str, Any]
+
+
+class VersionsPublic(BaseModel):
+    category: str
+    versions: list[VersionPublic]
+    count: int
+
+
+class AuditEventPublic(_FromRecord):
+    at: datetime
+    action: str = Field(description="push, activate, rollback or delete")
+    category: str
+    version: str | None
+    actor: str
+    detail: dict[str, Any]
+
+
+class AuditEventsPublic(BaseModel):
+    category: str
+    events: list[AuditEventPublic]
+
+
+class MeshPublic(BaseModel):
+    vertices: list[list[float]] = Field(description="(n, 3) positions in the canonical frame")
+    faces: list[list[int]] = Field(description="(f, 3) vertex indices, counter-clockwise seen from outside")
+
+
+class StagesPublic(BaseModel):
+    template: MeshPublic = Field(description="the selected graph node, undeformed")
+    ffd: MeshPublic = Field(description="after the symmetric FFD")
+    final: MeshPublic = Field(description="after the blend with the node's neighbours (the served mesh)")
+
+
+class ReconstructionPublic(BaseModel):
+    """The ``format=json`` answer of ``POST /reconstruct``."""
+
+    category: str
+    model_version: str
+    template_index: int = Field(description="the selected graph node c")
+    template_name: str = Field(description="the source model of node c")
+    template_confidence: float = Field(description="softmax probability of node c")
+    ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order")
+    alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:])")
+    background: str = Field(description="what background removal did: none, white-border, grabcut, ...")
+    timings_ms: dict[str, float] = Field(description="stage -> milliseconds")
+    mesh: MeshPublic
+    stages: StagesPublic | None = Field(None, description="only with stages=true")
+
+
+class Health(BaseModel):
+    status: str = Field(examples=["ok"])
+
+
+class Readiness(BaseModel):
+    status: str = Field(examples=["ready"])
+    categories: dict[str, bool] = Field(description="category -> whether its active version is loaded")
+
+
+class Problem(BaseModel):
+    """An error (RFC 9457 problem details), served as application/problem+json."""
+
+    type: str = Field(examples=["urn:image2mesh:problem:unknown-category"])
+    title: str
+    status: int
+    detail: str
+    instance: str
+    request_id: str | None
+    errors: list[Any] | None = Field(None, description="the fields or bundle checks that failed")

@@ -1,0 +1,122 @@
+"""The FastAPI app: ``create_app(settings)`` and its lifespan.
+
+The lifespan opens the registry (engine, migrations, bundle store), seeds it from the shipped
+``models/`` when it holds no version, loads every active version (sessions and graphs, once), and
+keeps a worker in step with activations made by other workers; at shutdown it disposes of the
+engine. Nothing is created at import time.
+"""
+from __future__ import annotations
+
+import asyncio
+import gc
+import logging
+import re
+from collections.abc import AsyncIterator
+from contextlib import asynccontextmanager, suppress
+
+from anyio import to_thread
+from fastapi import FastAPI
+from sqlalchemy import Engine
+
+from service.api.middleware import RequestContextMiddleware
+from service.api.problems import install_problem_handlers
+from service.api.routes import health, models, reconstruct
+from service.inference.pool import ModelPool
+from service.inference.sessions import SessionConfig
+from service.observability import ServiceMetrics, configure_logging
+from service.registry.db import create_registry_engine, migrate, session_factory
+from service.registry.operations import ModelRegistry
+from service.registry.store import BundleStore
+from service.settings import Settings
+
+log = logging.getLogger(__name__)
+
+VERSION = "0.1.0"
+DESCRIPTION = """\
+Single-image 3D mesh reconstruction (Image2Mesh) with a model registry.
+
+Meshes are served in the canonical frame: +Y up, front towards -Z, mirror plane X = 0, centred,
+bounding-box diagonal 1 (see `POST /reconstruct`). Errors are `application/problem+json`
+(RFC 9457). Admin endpoints need `Authorization: Bearer <IMAGE2MESH_ADMIN_TOKEN>`; every setting
+is an environment variable prefixed `IMAGE2MESH_`.
+"""
+_PUSH = re.compile(r"^/models/[^/]+/versions/?$")
+_SMALL_BODY = 1 << 20  # form fields and multipart overhead on top of a file's own limit
+
+
+def open_registry(settings: Settings, *, seed: bool | None = None,
+                  load: bool = True) -> tuple[ModelRegistry, Engine]:
+    """Engine (migrated), store and pool as one ``ModelRegistry``; seeded from ``models_dir`` when
+    empty (``seed``: the setting when None); with ``load``, every active version loaded."""
+    engine = create_registry_engine(settings.resolved_database_url)
+    migrate(engine)
+    registry = ModelRegistry(
+        sessions=session_factory(engine), store=BundleStore(settings.bundles_dir), pool=ModelPool(),
+        session_config=SessionConfig(cuda=settings.onnx_cuda, intra_op_threads=settings.onnx_intra_op_threads,
+                                     inter_op_threads=settings.onnx_inter_op_threads),
+        max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
+    if settings.seed_on_empty if seed is None else seed:
+        activated = registry.seed(settings.models_dir)
+        if activated:
+            log.info("empty registry seeded from %s: %s", settings.models_dir, ", ".join(activated))
+    if load:
+        registry.sync()
+    return registry, engine
+
+
+async def _keep_in_step(registry: ModelRegistry, seconds: float) -> None:
+    while True:
+        await asyncio.sleep(seconds)
+        try:
+            await to_thread.run_sync(registry.sync)
+        except Exception:  # a database hiccup must not end the loop
+            log.exception("registry sync failed")
+
+
+@asynccontextmanager
+async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+    settings: Settings = app.state.settings
+    registry, engine = await to_thread.run_sync(open_registry, settings)
+    gc.freeze()  # what start-up made lives as long as the process: keep it out of the collector's scans
+    app.state.registry = registry
+    app.state.metrics.watch_pool(registry.pool.loaded)
+    task = None
+    if settings.registry_sync_seconds > 0:
+        task = asyncio.create_task(_keep_in_step(registry, settings.registry_sync_seconds))
+    try:
+        yield
+    finally:
+        if task is not None:
+            task.cancel()
+            with suppress(asyncio.CancelledError):
+                await task
+        engine.dispose()
+
+
+def create_app(settings: Settings) -> FastAPI:
+    """The app for ``settings``; its lifespan does the loading (see the module docstring)."""
+    app = FastAPI(title="Image2Mesh", version=VERSION, description=DESCRIPTION, lifespan=lifespan,
+                  generate_unique_id_function=lambda route: route.name)
+    app.state.settings = settings
+    app.state.metrics = ServiceMetrics()
+
+    def body_limit(method: str, path: str) -> int:
+        if method == "POST" and path == "/reconstruct":
+            return settings.max_image_bytes + _SMALL_BODY
+        if method == "POST" and _PUSH.match(path):
+            return settings.max_bundle_bytes + _SMALL_BODY
+        return _SMALL_BODY
+
+    app.add_middleware(RequestContextMiddleware, metrics=app.state.metrics, body_limit=body_limit)
+    install_problem_handlers(app)
+    app.include_router(reconstruct.router)
+    app.include_router(models.router)
+    app.include_router(health.router)
+    return app
+
+
+def create_app_from_env() -> FastAPI:
+    """``create_app(Settings())`` with the logs set up: the factory each uvicorn worker calls."""
+    settings = Settings()
+    configure_logging(settings.log_level, settings.log_json)
+    return create_app(settings)

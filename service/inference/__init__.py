@@ -1,0 +1,1 @@
+"""ONNX sessions of a loaded bundle and the reconstruct pipeline (image -> mesh)."""

@@ -1,0 +1,78 @@
+"""A loaded bundle version: its manifest, graph and three ONNX sessions, created once."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import onnxruntime as ort
+
+from service.errors import InvalidBundle
+from service.geometry.graph import CategoryGraph, load_graph
+from service.inference.sessions import SessionConfig, create_session
+from service.registry.bundle import CLASSIFIER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest, sha256_file
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """The networks' answer for one image: logits (K,), kappa (96 + K,), both float32."""
+
+    logits: np.ndarray
+    kappa: np.ndarray
+
+    @property
+    def node(self) -> int:
+        """The selected template: the classifier's arg max."""
+        return int(np.argmax(self.logits))
+
+    @property
+    def confidence(self) -> float:
+        """Softmax probability of the selected template."""
+        z = self.logits.astype(np.float64) - float(np.max(self.logits))
+        p = np.exp(z)
+        return float(p[self.node] / p.sum())
+
+
+@dataclass(frozen=True)
+class LoadedModel:
+    """One version of one category, ready to serve; immutable, shared by concurrent requests."""
+
+    category: str
+    version: str
+    path: Path
+    manifest: BundleManifest
+    graph: CategoryGraph
+    encoder: ort.InferenceSession
+    classifier: ort.InferenceSession
+    regressor: ort.InferenceSession
+
+    @property
+    def providers(self) -> list[str]:
+        return list(self.encoder.get_providers())
+
+    def encode(self, images: np.ndarray) -> np.ndarray:
+        """latent (N, 2048) float32 from network images (N, 1, 220, 220) float32."""
+        return self.encoder.run(["latent"], {"image": images})[0]
+
+    def classify(self, latent: np.ndarray) -> np.ndarray:
+        """logits (N, K) float32."""
+        return self.classifier.run(["logits"], {"latent": latent})[0]
+
+    def regress(self, latent: np.ndarray) -> np.ndarray:
+        """kappa (N, 96 + K) float32."""
+        return self.regressor.run(["kappa"], {"latent": latent})[0]
+
+
+def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> LoadedModel:
+    """Load the bundle in ``folder``: sessions and graph once. ``verify``: re-check every sha256,
+    so that a stored file changed on disk is refused rather than served."""
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    if verify:
+        bad = [n for n, sha in manifest.files.items() if not (folder / n).is_file() or sha256_file(folder / n) != sha]
+        if bad:
+            raise InvalidBundle([f"{n}: missing, or its sha256 differs from the manifest" for n in bad])
+    return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
+                       graph=load_graph(folder / GRAPH), encoder=create_session(folder / ENCODER, config),
+                       classifier=create_session(folder / CLASSIFIER, config),
+                       regressor=create_session(folder / REGRESSOR, config))

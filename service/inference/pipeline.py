@@ -1,0 +1,162 @@
+"""Image bytes -> mesh: the one reconstruct path of the HTTP service and of ``image2mesh reconstruct``.
+
+decode -> background -> preprocess (the shared one of training) -> encoder -> classifier ->
+regressor -> geometry (node c = arg max logits, symmetric FFD of kappa[:96], blend by kappa[96:],
+``service.geometry.reconstruct``) -> export (GLB / OBJ through trimesh, or JSON).
+
+Meshes are in the canonical frame of DESIGN section 2: +Y up, the object's front towards -Z, mirror
+plane X = 0, centred, bounding-box diagonal 1 (so a glTF viewer shows it upright, about one metre
+across). Each stage's wall time is kept in ``timings_ms``.
+"""
+from __future__ import annotations
+
+import json
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import trimesh
+
+from service.geometry.reconstruct import Reconstruction, reconstruct
+from service.imaging.background import DEFAULT_PARAMS, BackgroundMode, BackgroundParams, remove_background
+from service.imaging.decode import decode_image
+from service.imaging.preprocess import preprocess, to_network_input
+from service.inference.model import LoadedModel, Prediction
+
+MeshFormat = Literal["glb", "obj", "json"]
+MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")
+MEDIA_TYPES: dict[str, str] = {"glb": "model/gltf-binary", "obj": "model/obj", "json": "application/json"}
+STAGES = ("decode", "background", "preprocess", "encoder", "classifier", "regressor", "geometry", "export")
+
+
+@dataclass(frozen=True)
+class ImageLimits:
+    max_bytes: int
+    max_pixels: int
+
+
+@dataclass
+class ReconstructResult:
+    """What one reconstruction produced; ``timings_ms`` stage -> milliseconds."""
+
+    model: LoadedModel
+    prediction: Prediction
+    mesh: Reconstruction
+    background: str
+    timings_ms: dict[str, float] = field(default_factory=dict)
+
+    @contextmanager
+    def timed(self, stage: str) -> Iterator[None]:
+        t0 = time.perf_counter()
+        try:
+            yield
+        finally:
+            self.timings_ms[stage] = self.timings_ms.get(stage, 0.0) + (time.perf_counter() - t0) * 1e3
+
+
+@dataclass(frozen=True)
+class ReconstructOutput:
+    body: bytes
+    media_type: str
+    result: ReconstructResult
+
+
+class _Stopwatch:
+    def __init__(self) -> None:
+        self.timings_ms: dict[str, float] = {}
+        self._t = time.perf_counter()
+
+    def lap(self, stage: str) -> None:
+        now = time.perf_counter()
+        self.timings_ms[stage] = (now - self._t) * 1e3
+        self._t = now
+
+
+def reconstruct_image(model: LoadedModel, data: bytes, *, background: BackgroundMode, limits: ImageLimits,
+                      params: BackgroundParams = DEFAULT_PARAMS) -> ReconstructResult:
+    """Decode ``data`` and reconstruct it with ``model`` (every stage but the export)."""
+    watch = _Stopwatch()
+    gray = decode_image(data, max_bytes=limits.max_bytes, max_pixels=limits.max_pixels)
+    watch.lap("decode")
+    cutout = remove_background(gray, background, params)
+    watch.lap("background")
+    x = to_network_input(preprocess(cutout.image, cutout.mask))
+    watch.lap("preprocess")
+    latent = model.encode(x)
+    watch.lap("encoder")
+    logits = model.classify(latent)[0]
+    watch.lap("classifier")
+    kappa = model.regress(latent)[0]
+    watch.lap("regressor")
+    prediction = Prediction(logits=logits, kappa=kappa)
+    mesh = reconstruct(model.graph, prediction.node, kappa)
+    watch.lap("geometry")
+    return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
+                             timings_ms=watch.timings_ms)
+
+
+def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
+    """Binary glTF of one mesh (vertex order kept), in the canonical frame (glTF's +Y up)."""
+    body = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).export(file_type="glb")
+    assert isinstance(body, bytes)
+    return body
+
+
+def mesh_obj(vertices: np.ndarray, faces: np.ndarray) -> bytes:
+    """Wavefront OBJ text of one mesh (vertex order kept, no normals)."""
+    text = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).export(
+        file_type="obj", include_normals=False, include_texture=False, header=None)
+    return text.encode() if isinstance(text, str) else bytes(text)
+
+
+def _mesh_json(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
+    return {"vertices": np.round(np.asarray(vertices, np.float64), 6).tolist(),
+            "faces": np.asarray(faces, np.int64).tolist()}
+
+
+def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
+    """The JSON form of DESIGN section 4 (plus ``stages`` when asked for)."""
+    m, p = result.mesh, result.prediction
+    out: dict[str, Any] = {
+        "category": result.model.category,
+        "model_version": result.model.version,
+        "template_index": p.node,
+        "template_name": result.model.graph.nodes[p.node].name,
+        "template_confidence": p.confidence,
+        "ffd_displacements": np.round(p.kappa[:96].astype(np.float64).reshape(32, 3), 7).tolist(),
+        "alphas": np.round(p.kappa[96:].astype(np.float64), 7).tolist(),
+        "background": result.background,
+        "timings_ms": {},
+        "mesh": _mesh_json(m.final, m.faces),
+    }
+    if stages:
+        out["stages"] = {"template": _mesh_json(m.template, m.faces), "ffd": _mesh_json(m.ffd, m.faces),
+                         "final": out["mesh"]}
+    return out
+
+
+def export_result(result: ReconstructResult, fmt: MeshFormat, *, stages: bool = False) -> ReconstructOutput:
+    """The response body of ``result`` in ``fmt``; the time it takes is the ``export`` stage (for
+    JSON all but writing the small head with the timings themselves)."""
+    with result.timed("export"):
+        if fmt == "glb":
+            body = mesh_glb(result.mesh.final, result.mesh.faces)
+        elif fmt == "obj":
+            body = mesh_obj(result.mesh.final, result.mesh.faces)
+        else:
+            doc = result_json(result, stages=stages)
+            meshes = json.dumps({k: doc.pop(k) for k in ("mesh", "stages") if k in doc}, separators=(",", ":"))
+    if fmt == "json":
+        doc["timings_ms"] = {k: round(v, 3) for k, v in result.timings_ms.items()}
+        head = json.dumps(doc, separators=(",", ":"))
+        body = (head[:-1] + "," + meshes[1:]).encode()
+    return ReconstructOutput(body=body, media_type=MEDIA_TYPES[fmt], result=result)
+
+
+def server_timing(timings_ms: dict[str, float]) -> str:
+    """A ``Server-Timing`` header value from stage -> milliseconds, with the total last."""
+    parts = [f"{k};dur={v:.3f}" for k, v in timings_ms.items()]
+    return ", ".join([*parts, f"total;dur={sum(timings_ms.values()):.3f}"])

@@ -1,0 +1,302 @@
+"""The bundle (DESIGN section 3): the one place that knows its layout, its manifest and its checks.
+
+A bundle is a folder of ``manifest.json``, ``encoder.onnx``, ``classifier.onnx``,
+``regressor.onnx`` and ``graph.npz`` (plus any further files the manifest lists). ``validate_bundle``
+runs the checks of a push, in order, and raises ``InvalidBundle`` with every finding:
+
+1. ``manifest.json`` parses into ``BundleManifest`` (labels, input 220 x 220 x 1, graph K, metrics);
+2. every file is listed with its sha256 and matches it, nothing unlisted is there;
+3. ``onnx.checker`` passes on each network, whose input and output names, dtypes and shapes
+   match the contract for the manifest's K (the batch axis dynamic);
+4. ``graph.npz`` loads without pickle and has K nodes of the manifest's category;
+5. one smoke inference (batch of 2) through the three networks and the reconstruction is finite.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+from datetime import datetime
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from service.errors import GraphError, InvalidBundle
+from service.geometry.blend import N_DP
+from service.geometry.graph import load_graph
+from service.geometry.reconstruct import reconstruct
+from service.imaging.preprocess import SIZE, preprocess, to_network_input
+from service.inference.sessions import SessionConfig, create_session
+
+MANIFEST = "manifest.json"
+ENCODER, CLASSIFIER, REGRESSOR, GRAPH = "encoder.onnx", "classifier.onnx", "regressor.onnx", "graph.npz"
+REQUIRED_FILES = (ENCODER, CLASSIFIER, REGRESSOR, GRAPH)
+LATENT = 2048
+LABEL_PATTERN = r"^[A-Za-z0-9._-]{1,64}$"
+_SHA256 = r"^[0-9a-f]{64}$"
+
+
+def is_label(text: str) -> bool:
+    """Whether ``text`` is a valid category or version label (and safe as one path component)."""
+    return bool(re.fullmatch(LABEL_PATTERN, text)) and text not in (".", "..")
+
+
+class _Open(BaseModel):
+    model_config = ConfigDict(extra="allow")
+
+
+class InputSpec(_Open):
+    height: Literal[220]
+    width: Literal[220]
+    channels: Literal[1]
+    normalisation: Any = None
+
+
+class GraphSpec(_Open):
+    nodes: int = Field(ge=2)
+    ffd_grid: tuple[Literal[4], Literal[4], Literal[4]]
+    symmetric: bool
+
+
+class BaselineMetrics(_Open):
+    dist3d: float
+    iou: float
+
+
+class Baselines(_Open):
+    template: BaselineMetrics
+    template_ffd: BaselineMetrics
+
+
+class Metrics(_Open):
+    accuracy: float = Field(ge=0, le=1)
+    precision: float = Field(ge=0, le=1)
+    recall: float = Field(ge=0, le=1)
+    cae_mse: float
+    kappa_mse: float
+    dist3d: float
+    iou: float
+    baselines: Baselines
+
+
+class BundleManifest(_Open):
+    """``manifest.json``; fields beyond the contract's are kept as they are."""
+
+    format_version: int = Field(ge=1)
+    category: str = Field(pattern=LABEL_PATTERN)
+    version: str = Field(pattern=LABEL_PATTERN)
+    created_at: datetime
+    input: InputSpec
+    graph: GraphSpec
+    files: dict[str, str]
+    metrics: Metrics
+    training: dict[str, Any]
+    software: dict[str, Any]
+
+    @field_validator("category", "version")
+    @classmethod
+    def _not_dots(cls, v: str) -> str:
+        if v in (".", ".."):
+            raise ValueError("'.' and '..' are not labels")
+        return v
+
+    @field_validator("files")
+    @classmethod
+    def _files(cls, files: dict[str, str]) -> dict[str, str]:
+        for name, sha in files.items():
+            if not is_label(name) or name == MANIFEST:
+                raise ValueError(f"{name!r} is not a plain file name of the bundle")
+            if not re.fullmatch(_SHA256, sha):
+                raise ValueError(f"{name}: {sha!r} is not a lowercase hex sha256")
+        missing = [n for n in REQUIRED_FILES if n not in files]
+        if missing:
+            raise ValueError(f"lacks {', '.join(missing)}")
+        return files
+
+    @property
+    def n_nodes(self) -> int:
+        return self.graph.nodes
+
+
+def sha256_file(path: Path) -> str:
+    """Hex sha256 of the file at ``path``, read in 1 MiB blocks."""
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        while block := f.read(2**20):
+            h.update(block)
+    return h.hexdigest()
+
+
+def read_manifest(folder: Path) -> BundleManifest:
+    """The parsed ``manifest.json`` of ``folder``; ``InvalidBundle`` naming each wrong field."""
+    path = folder / MANIFEST
+    if not path.is_file():
+        raise InvalidBundle([f"no {MANIFEST}"])
+    try:
+        raw = json.loads(path.read_text(encoding="utf-8"))
+    except (UnicodeDecodeError, json.JSONDecodeError) as e:
+        raise InvalidBundle([f"{MANIFEST} is not JSON: {e}"]) from None
+    try:
+        return BundleManifest.model_validate(raw)
+    except ValidationError as e:
+        raise InvalidBundle([f"{MANIFEST}: {'.'.join(str(p) for p in err['loc']) or '(root)'}: {err['msg']}"
+                             for err in e.errors()]) from None
+
+
+def check_files(folder: Path, manifest: BundleManifest) -> list[str]:
+    """Problems with the files: missing, sha256 differing from the manifest, unlisted ones."""
+    problems = []
+    for name, sha in manifest.files.items():
+        p = folder / name
+        if not p.is_file():
+            problems.append(f"{name} is listed in the manifest but missing")
+        elif sha256_file(p) != sha:
+            problems.append(f"{name}: sha256 differs from the manifest")
+    listed = set(manifest.files) | {MANIFEST}
+    problems += [f"{p.name} is not listed in manifest.files" for p in sorted(folder.iterdir()) if p.name not in listed]
+    return problems
+
+
+def onnx_signatures(n_nodes: int) -> dict[str, tuple[tuple[str, tuple[int, ...]], tuple[str, tuple[int, ...]]]]:
+    """file -> ((input name, shape without batch), (output name, shape without batch))."""
+    return {
+        ENCODER: (("image", (1, SIZE, SIZE)), ("latent", (LATENT,))),
+        CLASSIFIER: (("latent", (LATENT,)), ("logits", (n_nodes,))),
+        REGRESSOR: (("latent", (LATENT,)), ("kappa", (N_DP + n_nodes,))),
+    }
+
+
+def _value_info_problems(file: str, what: str, info: Any, want: tuple[int, ...]) -> list[str]:
+    import onnx
+
+    t = info.type.tensor_type
+    problems = []
+    if t.elem_type != onnx.TensorProto.FLOAT:
+        problems.append(f"{file}: {what} {info.name!r} is {onnx.TensorProto.DataType.Name(t.elem_type)}, want FLOAT")
+    dims = list(t.shape.dim)
+    if len(dims) != 1 + len(want):
+        return problems + [f"{file}: {what} {info.name!r} has rank {len(dims)}, want {1 + len(want)}"]
+    if dims[0].HasField("dim_value"):
+        problems.append(f"{file}: {what} {info.name!r} has a fixed batch axis {dims[0].dim_value}, want dynamic")
+    for d, w in zip(dims[1:], want, strict=True):
+        if d.HasField("dim_value") and d.dim_value != w:
+            shape = [x.dim_value if x.HasField("dim_value") else x.dim_param or "?" for x in dims]
+            problems.append(f"{file}: {what} {info.name!r} has shape {shape}, want [N, {', '.join(map(str, want))}]")
+            break
+    return problems
+
+
+def check_onnx(folder: Path, manifest: BundleManifest) -> list[str]:
+    """Problems of ``onnx.checker`` and of the networks' names, dtypes and shapes."""
+    import onnx
+
+    problems = []
+    for file, ((in_name, in_shape), (out_name, out_shape)) in onnx_signatures(manifest.n_nodes).items():
+        try:
+            model = onnx.load(str(folder / file))
+            onnx.checker.check_model(model)
+        except Exception as e:  # onnx raises its own and protobuf errors on damaged files
+            problems.append(f"{file}: not a valid ONNX model ({type(e).__name__}: {str(e)[:200]})")
+            continue
+        initialisers = {i.name for i in model.graph.initializer}
+        inputs = {i.name: i for i in model.graph.input if i.name not in initialisers}
+        outputs = {o.name: o for o in model.graph.output}
+        if set(inputs) != {in_name}:
+            problems.append(f"{file}: inputs are {sorted(inputs)}, want [{in_name!r}]")
+        else:
+            problems += _value_info_problems(file, "input", inputs[in_name], in_shape)
+        if out_name not in outputs:
+            problems.append(f"{file}: outputs are {sorted(outputs)}, want {out_name!r} among them")
+        else:
+            problems += _value_info_problems(file, "output", outputs[out_name], out_shape)
+    return problems
+
+
+def check_graph(folder: Path, manifest: BundleManifest) -> list[str]:
+    """Problems of ``graph.npz``: not loadable without pickle, or disagreeing with the manifest."""
+    try:
+        graph = load_graph(folder / GRAPH)
+    except GraphError as e:
+        return [f"{GRAPH}: {str(e).removeprefix(str(folder / GRAPH) + ': ')}"]
+    problems = []
+    if graph.n_nodes != manifest.n_nodes:
+        problems.append(f"{GRAPH} has {graph.n_nodes} nodes, the manifest says K = {manifest.n_nodes}")
+    if graph.category != manifest.category:
+        problems.append(f"{GRAPH} is of category {graph.category!r}, the manifest says {manifest.category!r}")
+    return problems
+
+
+def smoke_image() -> np.ndarray:
+    """(2, 1, 220, 220) float32: a drawn dark box on white and a blank white image."""
+    drawn = np.full((192, 256), 255, np.uint8)
+    drawn[50:150, 70:190] = 90
+    blank = np.full((192, 256), 255, np.uint8)
+    return to_network_input(np.stack([preprocess(drawn), preprocess(blank)]))
+
+
+def smoke_inference(folder: Path, manifest: BundleManifest) -> list[str]:
+    """Problems of one batch-of-2 inference and reconstruction on the CPU."""
+    K = manifest.n_nodes
+    config = SessionConfig(cuda=False, intra_op_threads=1, inter_op_threads=1)
+    try:
+        x = smoke_image()
+        z = create_session(folder / ENCODER, config).run(["latent"], {"image": x})[0]
+        logits = create_session(folder / CLASSIFIER, config).run(["logits"], {"latent": z})[0]
+        kappa = create_session(folder / REGRESSOR, config).run(["kappa"], {"latent": z})[0]
+    except Exception as e:  # onnxruntime's errors have no common base worth naming
+        return [f"smoke inference failed: {type(e).__name__}: {str(e)[:200]}"]
+    problems = []
+    for name, arr, shape in (("latent", z, (2, LATENT)), ("logits", logits, (2, K)), ("kappa", kappa, (2, N_DP + K))):
+        if arr.shape != shape or arr.dtype != np.float32:
+            problems.append(f"smoke inference: {name} is {arr.dtype} {arr.shape}, want float32 {shape}")
+        elif not np.isfinite(arr).all():
+            problems.append(f"smoke inference: {name} is not finite")
+    if problems:
+        return problems
+    mesh = reconstruct(load_graph(folder / GRAPH), int(np.argmax(logits[0])), kappa[0])
+    if not np.isfinite(mesh.final).all():
+        problems.append("smoke inference: the reconstructed mesh is not finite")
+    return problems
+
+
+def validate_bundle(folder: Path, *, category: str | None = None) -> BundleManifest:
+    """The manifest of the bundle in ``folder`` after every check; ``InvalidBundle`` otherwise.
+
+    ``category``: where given, the manifest's category must be this one.
+    """
+    folder = Path(folder)
+    manifest = read_manifest(folder)
+    if category is not None and manifest.category != category:
+        raise InvalidBundle([f"the manifest's category is {manifest.category!r}, pushed to {category!r}"])
+    problems = check_files(folder, manifest)
+    if problems:
+        raise InvalidBundle(problems)
+    problems = check_onnx(folder, manifest) + check_graph(folder, manifest)
+    if problems:
+        raise InvalidBundle(problems)
+    problems = smoke_inference(folder, manifest)
+    if problems:
+        raise InvalidBundle(problems)
+    return manifest
+
+
+def shipped_bundles(models_dir: Path, category: str | None = None) -> list[Path]:
+    """The bundle folders ``models_dir/<category>/<version>/`` (those with a manifest), sorted."""
+    if category is not None and not is_label(category):
+        return []
+    pattern = f"{category}/*" if category else "*/*"
+    return sorted(p for p in Path(models_dir).glob(pattern) if (p / MANIFEST).is_file())
+
+
+def newest_shipped(models_dir: Path, category: str) -> Path | None:
+    """The shipped bundle of ``category`` with the newest manifest ``created_at`` (then label)."""
+    found = []
+    for folder in shipped_bundles(models_dir, category):
+        try:
+            m = read_manifest(folder)
+        except InvalidBundle:
+            continue
+        found.append((m.created_at, m.version, folder))
+    return max(found)[2] if found else None

@@ -1,0 +1,1 @@
+"""Alembic migrations of the registry (run by ``service.registry.db.migrate``)."""

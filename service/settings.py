@@ -1,0 +1,95 @@
+"""Every knob of the service, from the environment (prefix ``IMAGE2MESH_``) or from the caller.
+
+Nothing reads the environment at import time: ``Settings()`` is built by the command line or
+``service.app.create_app_from_env``, and tests pass their own ``Settings(...)``.
+
+=====================================  ==========================================================
+variable                               meaning (default)
+=====================================  ==========================================================
+``IMAGE2MESH_ADMIN_TOKEN``             bearer token of the admin endpoints; unset: they refuse all
+``IMAGE2MESH_RECONSTRUCT_TOKEN``       when set, ``POST /reconstruct`` needs this bearer token too
+``IMAGE2MESH_DATA_DIR``                registry database and bundle store (``./var``)
+``IMAGE2MESH_DATABASE_URL``            SQLAlchemy URL (SQLite ``<data dir>/registry.db``)
+``IMAGE2MESH_MODELS_DIR``              shipped bundles ``<category>/<version>/`` (repo ``models/``)
+``IMAGE2MESH_SEED_ON_EMPTY``           register + activate the shipped bundles when the registry
+                                       holds no version (true)
+``IMAGE2MESH_HOST`` / ``_PORT`` /      ``image2mesh serve`` defaults (127.0.0.1, 8000, 1)
+``_WORKERS``
+``IMAGE2MESH_MAX_IMAGE_BYTES``         413 above this many bytes of image (20 MiB)
+``IMAGE2MESH_MAX_IMAGE_PIXELS``        413 above this many pixels (40 M)
+``IMAGE2MESH_MAX_BUNDLE_BYTES``        413 above this many bytes of pushed archive (1 GiB)
+``IMAGE2MESH_MAX_BUNDLE_UNPACKED_BYTES`` an archive unpacking to more is refused (4 GiB)
+``IMAGE2MESH_ONNX_CUDA``               ask for onnxruntime's CUDA provider (false); CPU without it
+``IMAGE2MESH_ONNX_INTRA_OP_THREADS``   threads inside one ONNX op (1: requests run in parallel)
+``IMAGE2MESH_ONNX_INTER_OP_THREADS``   threads across ops (1)
+``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (5)
+``IMAGE2MESH_WHITE_LEVEL``             a border pixel at or above this grey is white (240)
+``IMAGE2MESH_WHITE_BORDER_FRACTION``   ``auto`` skips GrabCut when this share of the border is
+                                       white (0.95)
+``IMAGE2MESH_DEFAULT_CATEGORY``        category of a request that names none (unset: the only
+                                       served category, else 422)
+``IMAGE2MESH_REGISTRY_SYNC_SECONDS``   how often a worker reloads what another worker activated
+                                       (5; 0 turns it off)
+``IMAGE2MESH_LOG_LEVEL`` / ``_LOG_JSON`` request log level (INFO) and JSON lines (true)
+=====================================  ==========================================================
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from pydantic import Field, SecretStr
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+ENV_PREFIX = "IMAGE2MESH_"
+
+
+def repository_models_dir() -> Path:
+    """The repository's ``models/`` folder (next to ``service/``)."""
+    return Path(__file__).resolve().parent.parent / "models"
+
+
+class Settings(BaseSettings):
+    """All settings of the service; see the module docstring for the environment variables."""
+
+    model_config = SettingsConfigDict(env_prefix=ENV_PREFIX, extra="ignore", frozen=True)
+
+    admin_token: SecretStr | None = None
+    reconstruct_token: SecretStr | None = None
+    data_dir: Path = Path("var")
+    database_url: str | None = None
+    models_dir: Path = Field(default_factory=repository_models_dir)
+    seed_on_empty: bool = True
+
+    host: str = "127.0.0.1"
+    port: int = Field(default=8000, ge=0, le=65535)
+    workers: int = Field(default=1, ge=1)
+
+    max_image_bytes: int = Field(default=20 * 2**20, ge=1)
+    max_image_pixels: int = Field(default=40_000_000, ge=1)
+    max_bundle_bytes: int = Field(default=2**30, ge=1)
+    max_bundle_unpacked_bytes: int = Field(default=4 * 2**30, ge=1)
+
+    onnx_cuda: bool = False
+    onnx_intra_op_threads: int = Field(default=1, ge=0)
+    onnx_inter_op_threads: int = Field(default=1, ge=0)
+
+    grabcut_iterations: int = Field(default=5, ge=1, le=50)
+    white_level: int = Field(default=240, ge=0, le=255)
+    white_border_fraction: float = Field(default=0.95, ge=0.0, le=1.0)
+
+    default_category: str | None = None
+    registry_sync_seconds: float = Field(default=5.0, ge=0.0)
+    log_level: str = "INFO"
+    log_json: bool = True
+
+    @property
+    def resolved_database_url(self) -> str:
+        """The database URL: the setting, or SQLite in the data dir."""
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(self.data_dir / 'registry.db').resolve()}"
+
+    @property
+    def bundles_dir(self) -> Path:
+        """Where the stored bundles live: ``<data dir>/bundles/<category>/<version>/``."""
+        return self.data_dir / "bundles"

@@ -1,0 +1,90 @@
+import io
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+from service.geometry.reconstruct import reconstruct
+from service.imaging.preprocess import preprocess, to_network_input
+from service.inference.model import Prediction, load_model
+from service.inference.pipeline import (
+    ImageLimits,
+    export_result,
+    reconstruct_image,
+    server_timing,
+)
+from service.inference.sessions import CPU, SessionConfig, providers
+from tests.service.helpers import drawn_gray, encode
+
+LIMITS = ImageLimits(max_bytes=10**8, max_pixels=10**8)
+
+
+@pytest.fixture(scope="module")
+def model(bundle_cache):
+    return load_model(bundle_cache("car", "1"), SessionConfig())
+
+
+def test_the_pipeline_is_the_networks_then_the_geometry(model):
+    gray = drawn_gray()
+    result = reconstruct_image(model, encode(gray), background="none", limits=LIMITS)
+    x = to_network_input(preprocess(gray))
+    z = model.encoder.run(None, {"image": x})[0]
+    logits, kappa = model.classifier.run(None, {"latent": z})[0][0], model.regressor.run(None, {"latent": z})[0][0]
+    assert result.prediction.node == int(np.argmax(logits))
+    np.testing.assert_allclose(result.prediction.kappa, kappa, rtol=1e-6, atol=1e-7)
+    expected = reconstruct(model.graph, int(np.argmax(logits)), kappa)
+    np.testing.assert_allclose(result.mesh.final, expected.final, atol=1e-9)
+    assert list(result.timings_ms) == ["decode", "background", "preprocess", "encoder", "classifier", "regressor",
+                                       "geometry"]
+
+
+def test_different_images_give_different_answers(model):
+    a = reconstruct_image(model, encode(drawn_gray()), background="none", limits=LIMITS)
+    b = reconstruct_image(model, encode(drawn_gray(100, 300)), background="none", limits=LIMITS)
+    assert not np.allclose(a.prediction.kappa, b.prediction.kappa)
+
+
+def test_glb_and_obj_carry_the_final_mesh(model):
+    result = reconstruct_image(model, encode(drawn_gray()), background="none", limits=LIMITS)
+    for fmt in ("glb", "obj"):
+        out = export_result(result, fmt)
+        mesh = trimesh.load(io.BytesIO(out.body), file_type=fmt, force="mesh", process=False)
+        np.testing.assert_allclose(mesh.vertices, result.mesh.final, atol=1e-5)
+        np.testing.assert_array_equal(mesh.faces, result.mesh.faces)
+    assert export_result(result, "glb").media_type == "model/gltf-binary"
+    assert "export" in result.timings_ms
+
+
+def test_json_with_stages(model):
+    result = reconstruct_image(model, encode(drawn_gray()), background="auto", limits=LIMITS)
+    doc = json.loads(export_result(result, "json", stages=True).body)
+    assert doc["category"] == "car" and doc["model_version"] == "1" and doc["background"] == "white-border"
+    assert np.asarray(doc["ffd_displacements"]).shape == (32, 3) and len(doc["alphas"]) == 3
+    np.testing.assert_allclose(doc["stages"]["template"]["vertices"], result.mesh.template, atol=1e-6)
+    np.testing.assert_allclose(doc["stages"]["ffd"]["vertices"], result.mesh.ffd, atol=1e-6)
+    assert doc["stages"]["final"] == doc["mesh"]
+    template = np.asarray(doc["stages"]["template"]["vertices"])
+    lo, hi = template.min(0), template.max(0)
+    np.testing.assert_allclose(np.linalg.norm(hi - lo), 1.0, atol=1e-5)  # the canonical frame: diagonal 1,
+    np.testing.assert_allclose((lo + hi) / 2, 0.0, atol=1e-5)  # centred
+    assert set(doc["timings_ms"]) >= {"decode", "encoder", "geometry", "export"}
+    assert "stages" not in json.loads(export_result(result, "json").body)
+
+
+def test_confidence_is_the_softmax_of_the_selected_node():
+    p = Prediction(logits=np.array([0.0, np.log(3.0)], np.float32), kappa=np.zeros(98, np.float32))
+    assert p.node == 1 and p.confidence == pytest.approx(0.75)
+
+
+def test_server_timing_header():
+    assert server_timing({"decode": 0.5, "export": 1.25}) == "decode;dur=0.500, export;dur=1.250, total;dur=1.750"
+
+
+def test_cuda_falls_back_to_the_cpu_where_there_is_none(bundle_cache):
+    import onnxruntime as ort
+
+    if "CUDAExecutionProvider" in ort.get_available_providers():
+        pytest.skip("this machine has CUDA")
+    assert providers(SessionConfig(cuda=True)) == [CPU]
+    assert load_model(bundle_cache("car", "1"), SessionConfig(cuda=True)).providers == [CPU]
