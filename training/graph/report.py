@@ -45,7 +45,8 @@ def format_summary(s: dict) -> str:
 
 
 def _layout(graph: CategoryGraph) -> np.ndarray:
-    """(K, 2) positions: a spring layout of the symmetrised graph, weighted by fit quality."""
+    """(K, 2) positions on a circle, in spectral order of the symmetrised graph (nodes that fit
+    each other well sit side by side), so every node stays visible."""
     import networkx as nx
 
     g = nx.Graph()
@@ -53,8 +54,12 @@ def _layout(graph: CategoryGraph) -> np.ndarray:
     for c, nb in enumerate(graph.neighbors):
         for i in nb:
             g.add_edge(c, int(i), weight=1.0 / max(graph.pairwise_error[c, i], 1e-6))
-    pos = nx.spring_layout(g, seed=0, weight="weight", k=2.0 / np.sqrt(graph.n_nodes))
-    return np.array([pos[i] for i in range(graph.n_nodes)])
+    try:
+        order = nx.spectral_ordering(g, weight="weight", seed=0) if nx.is_connected(g) else list(g.nodes)
+    except Exception:  # spectral ordering needs scipy's eigen solvers to converge; the index order is fine
+        order = list(range(graph.n_nodes))
+    angle = {node: 2 * np.pi * k / graph.n_nodes for k, node in enumerate(order)}
+    return np.array([[np.cos(angle[i]), np.sin(angle[i])] for i in range(graph.n_nodes)])
 
 
 def plot_graph(graph: CategoryGraph, path: Path, thumb: int = 96) -> Path:
@@ -66,6 +71,7 @@ def plot_graph(graph: CategoryGraph, path: Path, thumb: int = 96) -> Path:
     import matplotlib.pyplot as plt
     from matplotlib.offsetbox import AnnotationBbox, OffsetImage
 
+    from service.imaging.preprocess import preprocess
     from training.data.render import View, render
 
     pos = _layout(graph)
@@ -77,20 +83,21 @@ def plot_graph(graph: CategoryGraph, path: Path, thumb: int = 96) -> Path:
         for i in nb:
             shade = 0.15 + 0.7 * (err[c, i] - lo) / max(hi - lo, 1e-9)
             ax.annotate("", xy=pos[i], xytext=pos[c],
-                        arrowprops={"arrowstyle": "-|>", "color": str(shade), "lw": 0.8, "shrinkA": 18,
-                                    "shrinkB": 18, "alpha": 0.8})
+                        arrowprops={"arrowstyle": "-|>", "color": str(shade), "lw": 0.8, "shrinkA": 14,
+                                    "shrinkB": 14, "alpha": 0.7})
     degrees = np.array([len(nb) for nb in graph.neighbors])
     view = View(azimuth=35.0, elevation=20.0)
     for c, node in enumerate(graph.nodes):
-        img = render(node.vertices, node.faces, view, width=thumb, height=int(thumb * 0.75))
-        zoom = 0.55 + 0.45 * degrees[c] / max(degrees.max(), 1)
+        img = preprocess(render(node.vertices, node.faces, view, width=2 * thumb, height=int(1.5 * thumb)), size=thumb)
+        zoom = 0.3 + 0.2 * degrees[c] / max(degrees.max(), 1)
         rgb = np.repeat(img[:, :, None], 3, axis=2)  # grey levels as they are, no colour map scaling
         box = AnnotationBbox(OffsetImage(rgb, zoom=zoom), pos[c],
                              frameon=True, pad=0.1, bboxprops={"edgecolor": "0.6"})
         ax.add_artist(box)
-        ax.text(pos[c][0], pos[c][1] - 0.07, f"{c}", ha="center", va="top", fontsize=8)
-    ax.set_xlim(pos[:, 0].min() - 0.15, pos[:, 0].max() + 0.15)
-    ax.set_ylim(pos[:, 1].min() - 0.15, pos[:, 1].max() + 0.15)
+        ax.text(pos[c][0] * 1.12, pos[c][1] * 1.12, f"{c}", ha="center", va="center", fontsize=9)
+    ax.set_xlim(-1.25, 1.25)
+    ax.set_ylim(-1.25, 1.25)
+    ax.set_aspect("equal")
     ax.set_axis_off()
     s = graph_summary(graph)
     ax.set_title(f"{graph.category}: {s['nodes']} nodes, {s['edges']} directed edges "
