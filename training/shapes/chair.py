@@ -1,0 +1,725 @@
+"""Procedural chairs: four-legged, dining, office, cantilever, armchair, bar stool, sled and club chairs.
+
+Built in metres on the floor y = 0, the seat centred on X = 0 with its front edge towards -Z and
+the back at +Z. Parts are centred on X = 0 (seat, back, rails) or built at x > 0 and mirrored
+(legs, posts, arms). The sub-types differ in topology, not only in proportions:
+
+- four_leg: square, round-tapered or splayed legs; board or padded seat; solid flat, curved or
+  upholstered back on continuous rear posts (or on two uprights for splayed legs); optional
+  apron, H or box stretchers.
+- dining: turned or square legs, a slatted back (3-7 vertical slats under a straight or curved
+  top rail, or 2-5 horizontal slats), optional carver arms, stretchers.
+- office: five-star base (one arm along +Z, so the star is mirror-symmetric) on casters, gas
+  column with an optional shroud, contoured seat, winged back pad on a spine, optional T-arms and
+  headrest.
+- cantilever: one bent steel tube per side (floor U, front bend, seat rail, back post) and a
+  floor crossbar; slab or padded seat and back.
+- armchair: open wooden armchair, upright or lounging: arm posts on the front legs or set back,
+  open, panelled or spindled sides, padded or slatted back, loose seat cushion.
+- bar_stool: tall, round or square seat, a low back, and either four splayed legs through a
+  footrest ring or a pedestal with a foot ring on spokes.
+- sled: each side one closed tube loop standing on a floor runner; optional arm loops.
+- club: upholstered club chair: block arms, seat cushion, thick back, optional back cushion and
+  wings, short legs or a plinth.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+from functools import cache
+
+import manifold3d as m3d
+import numpy as np
+import trimesh
+from scipy.spatial import ConvexHull
+
+from .parts import (
+    CrossSection,
+    Manifold,
+    box,
+    cylinder_between,
+    extrude_profile_y,
+    mirrored,
+    to_trimesh,
+    union,
+)
+
+VARIANTS: tuple[str, ...] = ("four_leg", "dining", "office", "cantilever", "armchair", "bar_stool", "sled",
+                             "club")
+
+#: segments of the corner spheres of upholstery and of round legs
+_SOFT = 24
+_ROUND = 32
+#: metres; no edge of a finished chair is longer (see ``_solid``)
+_MAX_EDGE = 0.15
+#: shells smaller than this fraction of the main body are boolean specks where surfaces touch
+_SPECK = 1e-6
+#: metres; the union is simplified at the first of these tolerances that leaves no degenerate
+#: triangle (after ``_clean_slivers``): simplifying collapses most of the nanometre needles that
+#: booleans leave where two surfaces nearly touch; the first is almost always enough
+_SLIVER = (1e-7, 1e-6, 1e-5)
+
+Point = Sequence[float]
+
+
+# --------------------------------------------------------------------------- primitives
+
+
+@cache
+def _unit_sphere(segments: int) -> np.ndarray:
+    """Vertices of manifold3d's unit sphere: (n, 3) float64, mirror-symmetric across X = 0."""
+    return np.asarray(Manifold.sphere(1.0, segments).to_mesh64().vert_properties)[:, :3].copy()
+
+
+def _hull_points(points: np.ndarray) -> Manifold:
+    """Convex hull of ``points`` (n, 3) by Qhull, as a closed, outward-oriented solid.
+
+    manifold3d's ``batch_hull`` (behind ``parts.hull``, ``rounded_box`` and ``capsule_between``)
+    now and then drops a whole corner sphere or leaves zero-area faces on the many coplanar
+    points of such hulls (about one rounded box in a hundred), which also breaks the mirror
+    symmetry; Qhull's triangulated hull does not.
+    """
+    pts = np.asarray(points, dtype=np.float64)
+    ch = ConvexHull(pts, qhull_options="Qt")
+    used, tris = np.unique(ch.simplices, return_inverse=True)
+    tris = tris.reshape(-1, 3)
+    v = pts[used]
+    normal = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
+    flip = np.einsum("ij,ij->i", normal, ch.equations[:, :3]) < 0
+    tris[flip] = tris[flip][:, ::-1]
+    return Manifold(m3d.Mesh64(vert_properties=np.ascontiguousarray(v),
+                               tri_verts=np.ascontiguousarray(tris, dtype=np.uint64)))
+
+
+def _hull(parts: Sequence[Manifold]) -> Manifold:
+    return _hull_points(np.vstack([np.asarray(p.to_mesh64().vert_properties)[:, :3] for p in parts]))
+
+
+def _spheres(centers: Sequence[Point], radii: Sequence[float], segments: int) -> np.ndarray:
+    unit = _unit_sphere(segments)
+    return np.vstack([np.asarray(c, float) + r * unit for c, r in zip(centers, radii, strict=True)])
+
+
+def _rounded_box(center: Point, size: Point, radius: float, segments: int = 8) -> Manifold:
+    """Box of ``size`` centred on ``center`` with edges rounded to ``radius``."""
+    size = np.asarray(size, float)
+    r = float(min(radius, 0.49 * size.min()))
+    corners = np.asarray(center, float) + (size / 2 - r) * np.array(
+        [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    return _hull_points(_spheres(corners, [r] * 8, segments))
+
+
+def _capsule(p0: Point, p1: Point, radius: float, segments: int = 12) -> Manifold:
+    return _hull_points(_spheres([p0, p1], [radius, radius], segments))
+
+
+def _tube(points: Sequence[Point], radius: float, segments: int = 12) -> Manifold:
+    """A bent rod through ``points``: capsules between consecutive points."""
+    return union([_capsule(points[i], points[i + 1], radius, segments) for i in range(len(points) - 1)])
+
+
+def _rounded_rect(sx: float, sz: float, r: float, n: int = 4) -> list[tuple[float, float]]:
+    """Polygon (x, z) of a rectangle ``sx`` x ``sz`` centred on the origin with corner radius ``r``."""
+    r = min(r, 0.49 * min(sx, sz))
+    pts = []
+    for cx, cz, a0 in ((sx / 2 - r, sz / 2 - r, 0.0), (-sx / 2 + r, sz / 2 - r, 90.0),
+                       (-sx / 2 + r, -sz / 2 + r, 180.0), (sx / 2 - r, -sz / 2 + r, 270.0)):
+        for a in np.radians(np.linspace(a0, a0 + 90.0, n)):
+            pts.append((cx + r * np.cos(a), cz + r * np.sin(a)))
+    return pts
+
+
+def _square_post(p0: Point, p1: Point, s0: float, s1: float | None = None, r: float = 0.004) -> Manifold:
+    """A (tapered) square leg or post with rounded edges from ``p0`` to ``p1``, mostly vertical:
+    the hull of two horizontal rounded squares of side ``s0`` at ``p0`` and ``s1`` at ``p1``."""
+    s1 = s0 if s1 is None else s1
+    ends = []
+    for p, s in ((p0, s0), (p1, s1)):
+        xz = np.asarray(_rounded_rect(s, s, r, 4))
+        ends.append(np.column_stack([xz[:, 0] + p[0], np.full(len(xz), float(p[1])), xz[:, 1] + p[2]]))
+    return _hull_points(np.vstack(ends))
+
+
+def _lathe(profile_ry: Sequence[tuple[float, float]], x: float = 0.0, z: float = 0.0,
+           segments: int = _ROUND) -> Manifold:
+    """Solid of revolution about the vertical line through (x, z): ``profile_ry`` (r, y), r > 0."""
+    prof = [(float(r), float(y)) for r, y in profile_ry]
+    poly = [(0.0, prof[0][1])] + prof + [(0.0, prof[-1][1])]
+    solid = Manifold.revolve(CrossSection([poly], m3d.FillRule.EvenOdd), segments)  # axis Z
+    return solid.rotate((-90.0, 0.0, 0.0)).translate((float(x), 0.0, float(z)))
+
+
+def _ring_y(center: Point, major: float, minor: float, segments: int = 36) -> Manifold:
+    """Torus with a vertical axis (a foot ring)."""
+    circle = CrossSection.circle(float(minor), 10).translate((float(major), 0.0))
+    return Manifold.revolve(circle, segments).rotate((90.0, 0.0, 0.0)).translate(tuple(float(c) for c in center))
+
+
+def _tilted(part: Manifold, degrees: float, pivot: Point) -> Manifold:
+    """``part`` (built around the origin) leaned back by ``degrees`` about X, then moved to ``pivot``."""
+    return part.rotate((float(degrees), 0.0, 0.0)).translate(tuple(float(c) for c in pivot))
+
+
+def _arc_band(radius: float, span: float, thick: float, height: float, base_y: float,
+              x_post: float, n: int = 12) -> Manifold:
+    """A rail curved in plan, bowed towards +Z in the middle, spanning ``span`` in X.
+
+    The arc of ``radius`` passes through (+-x_post, 0) in (x, z), where the rail meets its posts;
+    ``thick`` radially, ``height`` upwards from ``base_y``; symmetric about X = 0.
+    """
+    half = np.arcsin(min(0.95, span / 2 / radius))
+    zc = -np.sqrt(radius**2 - min(x_post, 0.95 * radius) ** 2)
+    angles = np.linspace(-half, half, n)
+    outer = [(np.sin(a) * (radius + thick / 2), zc + np.cos(a) * (radius + thick / 2)) for a in angles]
+    inner = [(np.sin(a) * (radius - thick / 2), zc + np.cos(a) * (radius - thick / 2)) for a in angles[::-1]]
+    return extrude_profile_y(outer + inner, height, base_y)
+
+
+def _back_at(y: float, seat_y: float, z0: float, tilt: float) -> float:
+    """z of a back leaning ``tilt`` degrees, at height ``y``, rising from (seat_y, z0)."""
+    return z0 + (y - seat_y) * np.tan(np.radians(tilt))
+
+
+def _sliver_mask(vertices: np.ndarray, faces: np.ndarray, diag: float) -> np.ndarray:
+    """(m,) bool: triangles with an area below 1e-12 diag**2 or a height below 1e-8 diag."""
+    tri = vertices[faces]
+    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+    longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
+    return (area <= 1e-12 * diag**2) | (2 * area <= 1e-8 * diag * longest)
+
+
+def _is_clean(mesh: trimesh.Trimesh) -> bool:
+    """No degenerate triangle, by trimesh's test and by area, at the scale of the canonical frame."""
+    diag = float(np.linalg.norm(mesh.extents))
+    return bool(mesh.nondegenerate_faces(height=1e-8 * diag).all() and (mesh.area_faces > 1e-12 * diag**2).all())
+
+
+def _clean_slivers(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
+    """``mesh`` without degenerate triangles, still closed and oriented.
+
+    Booleans (and edge splitting after them) leave a few slivers where two surfaces nearly touch:
+    needles, with an edge of a few nanometres, whose edge is collapsed (where the two ends share
+    exactly the two apexes, so the mesh stays manifold), and caps, with the apex on the longest
+    edge, which is flipped with the neighbouring triangle. The surface moves by a sliver's height
+    at most.
+    """
+    if _is_clean(mesh):
+        return mesh
+    v, faces = mesh.vertices, mesh.faces.copy()
+    diag = float(np.linalg.norm(mesh.extents))
+    alive = np.ones(len(faces), bool)
+    for _ in range(8):
+        bad = np.flatnonzero(alive & _sliver_mask(v, faces, diag))
+        if not len(bad):
+            break
+        live = np.flatnonzero(alive)
+        edge_face = {(int(faces[f, i]), int(faces[f, (i + 1) % 3])): int(f) for f in live for i in range(3)}
+        neighbours: dict[int, set[int]] = {}
+        for (p, q) in edge_face:
+            neighbours.setdefault(p, set()).add(q)
+            neighbours.setdefault(q, set()).add(p)
+        touched: set[int] = set()
+        for f in bad:
+            tri = [int(x) for x in faces[f]]
+            if touched.intersection(tri):
+                continue  # its neighbourhood changed in this pass: look again in the next one
+            lengths = [np.linalg.norm(v[tri[(i + 1) % 3]] - v[tri[i]]) for i in range(3)]
+            k = int(np.argmin(lengths))
+            if lengths[k] < 1e-6 * diag:  # needle: collapse its short edge (a, b)
+                a, b, c = (tri[(k + j) % 3] for j in range(3))
+                g = edge_face.get((b, a))
+                d = None if g is None else next(int(x) for x in faces[g] if x not in (a, b))
+                if d is None or neighbours[a] & neighbours[b] != {c, d}:
+                    continue
+                alive[[f, g]] = False
+                for h in np.flatnonzero(alive & (faces == b).any(axis=1)):
+                    faces[h][faces[h] == b] = a
+                touched.update(neighbours[a] | neighbours[b] | {a, b})
+                continue
+            k = int(np.argmax(lengths))  # cap: flip its longest edge (a, b) with the neighbour
+            a, b, c = (tri[(k + j) % 3] for j in range(3))
+            g = edge_face.get((b, a))
+            if g is None:
+                continue
+            d = next(int(x) for x in faces[g] if x not in (a, b))
+            new = np.array([[a, d, c], [d, b, c]])
+            if d in neighbours[c] or _sliver_mask(v, new, diag).any():
+                continue
+            faces[f], faces[g] = new
+            touched.update((a, b, c, d))
+    out = trimesh.Trimesh(v, faces[alive], process=False)
+    out.remove_unreferenced_vertices()
+    return out
+
+
+def _solid(parts: list[Manifold]) -> trimesh.Trimesh:
+    """The union of ``parts`` as one mesh, with voids enclosed between parts filled in, boolean
+    specks dropped and degenerate slivers removed (``_SLIVER``, ``_clean_slivers``).
+
+    Edges longer than ``_MAX_EDGE`` are then split (the surface does not move): a leg or a panel
+    that is one long facet could not bend under the free-form deformation, which moves vertices
+    only.
+    """
+    whole = union(parts)
+    for tol in _SLIVER:
+        shells = whole.simplify(tol).decompose()
+        biggest = max(s.volume() for s in shells)
+        shells = [s for s in shells if s.volume() > _SPECK * biggest]
+        solid = Manifold.compose(shells) if len(shells) > 1 else shells[0]
+        mesh = _clean_slivers(to_trimesh(solid.refine_to_length(_MAX_EDGE)))
+        if _is_clean(mesh):
+            break
+    return mesh
+
+
+# --------------------------------------------------------------------------- shared pieces
+
+
+def _leg(style: str, top: Point, bottom: Point, s: float) -> Manifold:
+    """One leg: ``square`` tapered, ``round`` tapered or ``turned`` (vertical only)."""
+    if style == "square":
+        return _square_post(bottom, top, 0.75 * s, s)
+    if style == "round":
+        return cylinder_between(bottom, top, 0.35 * s, 0.5 * s, segments=_ROUND)
+    r = s / 2
+    height = top[1] - bottom[1]
+    prof = [(0.6 * r, 0.0), (0.7 * r, 0.08 * height), (0.55 * r, 0.2 * height), (0.85 * r, 0.5 * height),
+            (1.0 * r, 0.56 * height), (0.6 * r, 0.62 * height), (0.8 * r, 0.8 * height), (r, 0.86 * height),
+            (r, height)]
+    return _lathe(prof, top[0], top[2], _ROUND).translate((0.0, float(bottom[1]), 0.0))
+
+
+def _stretchers(kind: str, xf: float, zf: float, zb: float, y: float, s: float) -> list[Manifold]:
+    """Rails between legs at (+-xf, zf) front and (+-xf, zb) back: ``box``, ``h`` or ``side``."""
+    parts = []
+    side = box((xf, y, (zf + zb) / 2), (s, s, zb - zf))
+    parts.append(mirrored(side))
+    if kind == "box":
+        parts += [box((0, y + 0.04, zf), (2 * xf, s, s)), box((0, y + 0.04, zb), (2 * xf, s, s))]
+    elif kind == "h":
+        parts.append(box((0, y, (zf + zb) / 2), (2 * xf, s, s)))
+    return parts
+
+
+def _apron(w: float, d: float, y_top: float, height: float, inset: float, th: float = 0.02) -> list[Manifold]:
+    """Four rails under the seat joining the tops of the legs."""
+    y = y_top - height / 2
+    front_back = [box((0, y, z), (w - 2 * inset, height, th)) for z in (-d / 2 + inset, d / 2 - inset)]
+    return front_back + [mirrored(box((w / 2 - inset, y, 0), (th, height, d - 2 * inset)))]
+
+
+def _cushion(center: Point, size: Point, r: float) -> Manifold:
+    return _rounded_box(center, size, r, _SOFT)
+
+
+# --------------------------------------------------------------------------- variants
+
+
+def _four_leg(rng: np.random.Generator) -> list[Manifold]:
+    u = rng.uniform
+    h, w, d = u(0.43, 0.48), u(0.4, 0.5), u(0.4, 0.48)
+    leg_style = str(rng.choice(["square", "round", "splayed"]))
+    s = u(0.03, 0.045)
+    padded = rng.random() < 0.5
+    t = u(0.05, 0.08) if padded else u(0.022, 0.04)
+    seat_r = t * 0.45 if padded else 0.008
+    parts = [_cushion((0, h - t / 2, 0), (w, t, d), seat_r)]
+    y_under = h - t
+    inset = s / 2 + u(0.01, 0.03)
+    xl, zf, zb = w / 2 - inset, -d / 2 + inset, d / 2 - inset
+    tilt = u(4.0, 14.0)
+    hb = u(0.36, 0.5)
+    back = str(rng.choice(["flat", "curved", "padded"]))
+
+    if leg_style == "splayed":
+        splay = u(0.03, 0.07)
+        for z, dz in ((zf, -splay), (zb, splay)):
+            parts.append(mirrored(cylinder_between((xl + splay, 0, z + dz), (xl, y_under + 0.01, z), 0.35 * s,
+                                                   0.5 * s, segments=_ROUND)))
+        parts.append(_cushion((0, y_under - 0.012, 0), (w - 0.04, 0.025, d - 0.04), 0.008))
+        if not padded and rng.random() < 0.6:  # moulded shell: seat and back in one piece
+            z0 = d / 2 - t / 2
+            bw, bh = w - u(0.0, 0.06), hb - u(0.0, 0.06)
+            y_strip, y_mid = h + 0.04, h + 0.02 + bh / 2
+            strip = _tilted(_cushion((0, 0, 0), (bw, 0.06, t), t * 0.45), tilt, (0, y_strip, _back_at(y_strip, h, z0,
+                                                                                                          tilt)))
+            parts.append(_hull([_cushion((0, h - t / 2, d / 2 - 0.05), (w, t, 0.1), t * 0.45), strip]))
+            back_shell = _cushion((0, 0, 0), (bw, bh, t), t * 0.45)
+            parts.append(_tilted(back_shell, tilt, (0, y_mid, _back_at(y_mid, h, z0, tilt))))
+            return parts
+        xp, zp = xl - 0.02, zb - 0.03  # two uprights behind the seat carry the back
+        top = (xp, h + hb - 0.03, _back_at(h + hb - 0.03, h, zp, tilt))
+        parts.append(mirrored(_square_post((xp, y_under - 0.01, zp), top, 0.025)))
+    else:
+        for z in (zf, zb):
+            bottom_z = z + (0.02 if z == zb and rng.random() < 0.5 else 0.0)
+            parts.append(mirrored(_leg(leg_style, (xl, y_under + 0.005, z), (xl, 0.0, bottom_z), s)))
+        if rng.random() < 0.7:
+            parts += _apron(2 * xl + s, zb - zf + s, y_under + 0.005, u(0.05, 0.09), s / 2)
+        stretch = str(rng.choice(["none", "h", "box"]))
+        if stretch != "none":
+            parts += _stretchers(stretch, xl, zf, zb, u(0.12, 0.2), 0.7 * s)
+        # rear legs continue up as back posts
+        xp, zp = xl, zb
+        top = (xp, h + hb, _back_at(h + hb, h, zp, tilt))
+        post = _square_post((xp, y_under, zp), top, s, 0.8 * s) if leg_style == "square" else \
+            cylinder_between((xp, y_under, zp), top, 0.42 * s, 0.36 * s, segments=_ROUND)
+        parts.append(mirrored(post))
+
+    # back panel between (or on) the posts
+    bh = u(0.16, 0.3) if back != "padded" else u(0.25, 0.4)
+    y_mid = h + hb - bh / 2
+    z_mid = _back_at(y_mid, h, zp, tilt)
+    bw = 2 * xp + (s if leg_style != "splayed" else u(0.06, 0.12))
+    if back == "flat":
+        panel = _cushion((0, 0, 0), (bw, bh, 0.022), 0.008)
+        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid)))
+    elif back == "curved":
+        panel = _arc_band(u(0.35, 0.6), bw, 0.022, bh, -bh / 2, xp, 14)
+        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid - 0.005)))
+    else:
+        panel = _cushion((0, 0, 0), (bw + 0.02, bh, u(0.05, 0.08)), 0.02)
+        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid + 0.01)))
+    return parts
+
+
+def _dining(rng: np.random.Generator) -> list[Manifold]:
+    u = rng.uniform
+    h, w, d = u(0.44, 0.48), u(0.42, 0.5), u(0.4, 0.47)
+    leg_style = str(rng.choice(["square", "turned"]))
+    s = u(0.035, 0.045)
+    t = u(0.025, 0.04)
+    parts = [_cushion((0, h - t / 2, 0), (w, t, d), 0.008)]
+    if rng.random() < 0.5:
+        parts.append(_cushion((0, h + 0.02, -0.01), (w - 0.05, 0.045, d - 0.06), 0.018))
+    y_under = h - t
+    inset = s / 2 + u(0.005, 0.02)
+    xl, zf, zb = w / 2 - inset, -d / 2 + inset, d / 2 - inset
+    for z in (zf, zb):
+        parts.append(mirrored(_leg(leg_style, (xl, y_under + 0.005, z), (xl, 0.0, z), s)))
+    parts += _apron(2 * xl + s, zb - zf + s, y_under + 0.005, u(0.06, 0.1), s / 2)
+    parts += _stretchers(str(rng.choice(["box", "h", "side"])), xl, zf, zb, u(0.1, 0.18), 0.6 * s)
+
+    tilt = u(3.0, 10.0)
+    hb = u(0.42, 0.56)
+    top = (xl, h + hb, _back_at(h + hb, h, zb, tilt))
+    parts.append(mirrored(_square_post((xl, y_under, zb), top, 0.9 * s, 0.75 * s)))
+    if leg_style == "turned":
+        parts.append(mirrored(_lathe([(0.7 * s / 2, 0.0), (0.7 * s / 2, 0.02), (0.55 * s, 0.04), (0.3 * s, 0.07)],
+                                     top[0], top[2], 16).translate((0, top[1] - 0.01, 0))))
+    rail_h = u(0.05, 0.09)
+    y_top = h + hb - rail_h / 2 - 0.01
+    y_low = h + u(0.1, 0.16)
+    rail_t = 0.025
+    rail_r = u(0.5, 0.8) if rng.random() < 0.5 else 0.0  # plan radius of curved rails
+
+    def bow(x: float) -> float:
+        """How far behind the posts a curved rail runs at ``x``."""
+        return np.sqrt(rail_r**2 - x**2) - np.sqrt(rail_r**2 - xl**2) if rail_r else 0.0
+
+    def rail(y: float, height: float) -> Manifold:
+        z = _back_at(y, h, zb, tilt)
+        if rail_r:
+            band = _arc_band(rail_r, 2 * xl + 0.01, rail_t, height, -height / 2, xl, 14)
+        else:
+            band = box((0, 0, 0), (2 * xl, height, rail_t))
+        return _tilted(band, tilt, (0, y, z))
+
+    if rng.random() < 0.55:  # vertical slats between a low rail and the top rail
+        parts += [rail(y_top, rail_h), rail(y_low, 0.04)]
+        n = int(rng.integers(3, 8))
+        span = 2 * xl - 0.03
+        slat_w = min(u(0.025, 0.06), span / n * 0.6)
+        length = (y_top - y_low) / np.cos(np.radians(tilt))  # along the leaning back
+        for x in np.linspace(-span / 2 + span / (2 * n), span / 2 - span / (2 * n), n):
+            slat = box((0, 0, bow(x)), (slat_w, length, 0.016))
+            parts.append(_tilted(slat, tilt, (x, (y_top + y_low) / 2, _back_at((y_top + y_low) / 2, h, zb, tilt))))
+    else:  # horizontal slats
+        n = int(rng.integers(2, 6))
+        sh = u(0.035, 0.07)
+        for y in np.linspace(y_top, y_low + sh / 2, n):
+            parts.append(rail(y, sh if y != y_top else rail_h))
+
+    if rng.random() < 0.3:  # carver arms: front legs rise into arm posts
+        y_arm = h + u(0.2, 0.25)
+        z_arm = _back_at(y_arm, h, zb, tilt)
+        post = _square_post((xl, y_under, zf + 0.04), (xl, y_arm, zf + 0.06), 0.8 * s, 0.7 * s)
+        arm = _rounded_box((xl + 0.005, y_arm + 0.012, (zf + z_arm) / 2), (0.05, 0.025, z_arm - zf + 0.03), 0.01, 8)
+        parts.append(mirrored(union([post, arm])))
+    return parts
+
+
+def _office(rng: np.random.Generator) -> list[Manifold]:
+    u = rng.uniform
+    h = u(0.44, 0.52)
+    w, d = u(0.46, 0.52), u(0.44, 0.5)
+    R = u(0.29, 0.34)
+    caster_r = u(0.025, 0.032)
+    hub_y = 2 * caster_r + u(0.04, 0.07)
+    parts = [cylinder_between((0, hub_y - 0.04, 0), (0, hub_y + 0.05, 0), 0.045, segments=_ROUND)]
+    arm_style = str(rng.choice(["flat", "round"]))
+    for k, deg in enumerate((0.0, 72.0, 144.0)):
+        a = np.radians(deg)
+        direction = np.array([np.sin(a), 0.0, np.cos(a)])
+        tip = direction * R + [0, 2 * caster_r + 0.02, 0]
+        root = np.array([0, hub_y, 0])
+        if arm_style == "flat":
+            arm = _hull([_rounded_box(root, (0.05, 0.05, 0.05), 0.01, 8),
+                         _rounded_box(tip, (0.035, 0.03, 0.035), 0.008, 8)])
+        else:
+            arm = cylinder_between(root, tip, 0.022, 0.016, segments=12)
+        caster_c = direction * R + [0, caster_r, 0]
+        caster = union([
+            arm,
+            cylinder_between(tip - [0, 0.01, 0], caster_c + [0, caster_r * 0.3, 0], 0.01, segments=10),
+            _rounded_box(caster_c + [0, caster_r * 0.5, 0.0], (0.04, caster_r * 1.2, 0.04), 0.01, 8),
+            cylinder_between(caster_c - [0.018, 0, 0], caster_c + [0.018, 0, 0], caster_r, segments=16)])
+        parts.append(caster if k == 0 else mirrored(caster))
+
+    seat_t = u(0.07, 0.1)
+    y_mech = h - seat_t - 0.03
+    parts.append(cylinder_between((0, hub_y, 0), (0, y_mech, 0), 0.024, segments=_ROUND))
+    if rng.random() < 0.6:
+        parts.append(cylinder_between((0, hub_y + 0.03, 0), (0, hub_y + u(0.12, 0.2), 0), u(0.035, 0.045),
+                                      segments=_ROUND))
+    parts.append(_rounded_box((0, y_mech, 0.02), (0.2, 0.05, 0.24), 0.012, 8))
+    # contoured seat: a slab with a rounded front lip
+    parts.append(_hull([_cushion((0, h - seat_t / 2, 0.01), (w, seat_t, d - 0.04), seat_t * 0.45),
+                        _cushion((0, h - seat_t / 2 - 0.01, -d / 2 + 0.04), (w - 0.04, seat_t, 0.08), seat_t * 0.48)]))
+
+    # back on a spine from the mechanism
+    tilt = u(5.0, 15.0)
+    b_low, b_h = h + u(0.05, 0.12), u(0.42, 0.62)
+    bw = u(0.4, 0.48)
+    zb0 = d / 2 + u(0.0, 0.04)
+    y_spine = b_low + 0.08
+    parts.append(_tube([(0, y_mech, 0.1), (0, y_mech - 0.01, zb0 + 0.02),
+                        (0, y_spine, _back_at(y_spine, h, zb0, tilt) + 0.03)], 0.02))
+    y_mid = b_low + b_h / 2
+    z_mid = _back_at(y_mid, h, zb0, tilt)
+    bt = u(0.05, 0.08)
+    wing_angle = u(8.0, 20.0)
+    center = _cushion((0, 0, 0), (0.6 * bw, b_h, bt), bt * 0.45)
+    wing = _cushion((0.15 * bw, 0, 0), (0.3 * bw, b_h * 0.94, bt), bt * 0.45).rotate((0, -wing_angle, 0))
+    wing = wing.translate((0.15 * bw, 0, -0.015))
+    pad = union([center, mirrored(wing)])
+    parts.append(_tilted(pad, tilt, (0, y_mid, z_mid)))
+    if rng.random() < 0.4:  # headrest on a stalk
+        y_head = b_low + b_h + u(0.1, 0.14)
+        z_head = _back_at(y_head, h, zb0, tilt)
+        parts.append(cylinder_between((0, b_low + b_h - 0.05, _back_at(b_low + b_h - 0.05, h, zb0, tilt) + 0.03),
+                                      (0, y_head, z_head + 0.03), 0.015, segments=12))
+        parts.append(_tilted(_cushion((0, 0, 0), (u(0.24, 0.3), 0.12, 0.06), 0.025), tilt, (0, y_head, z_head)))
+    if rng.random() < 0.65:  # T-arms: a post from under the seat and a pad
+        xa = w / 2 + u(0.0, 0.03)
+        y_arm = h + u(0.18, 0.24)
+        post = _tube([(0.06, y_mech + 0.01, 0.04), (xa, y_mech + 0.01, 0.04), (xa, y_arm - 0.01, 0.04)], 0.018)
+        pad_a = _rounded_box((xa, y_arm, 0.02), (0.07, 0.03, u(0.22, 0.28)), 0.012, 8)
+        parts.append(mirrored(union([post, pad_a])))
+    return parts
+
+
+def _tubular(rng: np.random.Generator, sled: bool) -> list[Manifold]:
+    """A chair of bent steel tube: a cantilever or a sled, with slab or padded seat and back."""
+    u = rng.uniform
+    h, w, d = u(0.44, 0.48), u(0.42, 0.5), u(0.42, 0.48)
+    r = u(0.011, 0.014)
+    xs = w / 2 - u(0.0, 0.02)
+    t = u(0.02, 0.06)
+    y_seat = h - t - r
+    tilt = u(6.0, 16.0)
+    hb = u(0.38, 0.5)
+    zb = d / 2 - 0.02
+    top = (xs, h + hb, _back_at(h + hb, h, zb, tilt))
+    bend = 0.04
+    if sled:  # closed loop: runner, front upright, seat rail, back upright, down to the runner
+        zf_floor, zb_floor = -d / 2 - u(0.0, 0.04), d / 2 + u(0.0, 0.06)
+        z_f = -d / 2 + 0.02
+        loop = [(xs, r, zb_floor), (xs, r, zf_floor + bend), (xs, r + bend, zf_floor), (xs, y_seat - bend, z_f),
+                (xs, y_seat, z_f + bend), (xs, y_seat, zb - bend), (xs, y_seat + bend * 0.5, zb), top]
+        side = [_tube(loop, r, 12),
+                _tube([(xs, y_seat, zb - 0.02), (xs, r + bend, zb_floor), (xs, r, zb_floor)], r, 12)]
+    else:  # cantilever: floor U, front bend up, seat rail back, back post
+        z_f = -d / 2 + u(0.0, 0.05)
+        z_floor_back = d / 2 + u(-0.05, 0.05)
+        side = [_tube([(xs, r, z_floor_back), (xs, r, z_f + bend), (xs, r + bend * 0.3, z_f - 0.01),
+                       (xs, y_seat - bend, z_f - 0.01), (xs, y_seat - bend * 0.2, z_f + bend * 0.6),
+                       (xs, y_seat, zb - bend), (xs, y_seat + bend * 0.5, zb), top], r, 12)]
+    if rng.random() < 0.4:  # arm loop from the front of the seat rail into the back post
+        y_arm = h + u(0.18, 0.24)
+        side.append(_tube([(xs, y_seat, z_f + bend), (xs + 0.02, y_arm, z_f + 0.06),
+                           (xs + 0.02, y_arm, _back_at(y_arm, h, zb, tilt) - 0.04),
+                           (xs, y_arm + 0.02, _back_at(y_arm + 0.02, h, zb, tilt))], r, 12))
+    parts = [mirrored(union(side))]
+    if not sled:
+        parts.append(cylinder_between((-xs, r, z_floor_back), (xs, r, z_floor_back), 0.92 * r, segments=12))
+    if rng.random() < 0.4:  # the back posts meet in a bar across the top
+        parts.append(cylinder_between((-xs, top[1], top[2]), top, 0.92 * r, segments=12))
+    # seat and back: slabs or pads; the back spans the posts
+    padded = rng.random() < 0.5
+    seat_t = t if padded else 0.02
+    parts.append(_cushion((0, y_seat + r + seat_t / 2 - 0.003, -0.01), (2 * xs + 0.01, seat_t, d - 0.01),
+                          seat_t * 0.4 if padded else 0.006))
+    parts.append(mirrored(box((xs - 0.01, y_seat + r * 0.5, -0.01), (0.03, r + 0.01, d - 0.06))))
+    bh = u(0.2, 0.32)
+    y_mid = h + hb - bh / 2 - 0.02
+    z_mid = _back_at(y_mid, h, zb, tilt) + r
+    bt = u(0.04, 0.06) if padded else 0.018
+    panel = _cushion((0, 0, 0), (2 * xs + 0.02, bh, bt), bt * 0.4 if padded else 0.006)
+    parts.append(_tilted(panel, tilt, (0, y_mid, z_mid)))
+    return parts
+
+
+def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
+    """An upholstered club chair or an open wooden armchair."""
+    u = rng.uniform
+    if club:
+        w, d = u(0.7, 0.9), u(0.7, 0.85)
+        arm_w = u(0.1, 0.2)
+        y_arm = u(0.55, 0.68)
+        h = u(0.4, 0.46)
+        legs = rng.random() < 0.6
+        y0 = u(0.08, 0.16) if legs else 0.0
+        parts = []
+        if legs:
+            x, z = w / 2 - 0.05, d / 2 - 0.05
+            style = str(rng.choice(["round", "square"]))
+            parts += [mirrored(_leg(style, (x, y0 + 0.01, z_), (x, 0.0, z_), 0.04)) for z_ in (-z, z)]
+        else:
+            parts.append(_rounded_box((0, 0.03, 0), (w - 0.06, 0.06, d - 0.06), 0.01, 8))
+        base_t = h - 0.1 - y0
+        parts.append(_cushion((0, y0 + base_t / 2, 0), (w, base_t, d), 0.03))
+        parts.append(_cushion((0, h - 0.05, -0.03), (w - 2 * arm_w + 0.01, 0.12, d - 0.14), 0.04))
+        parts.append(mirrored(_cushion((w / 2 - arm_w / 2, (y0 + y_arm) / 2, 0), (arm_w, y_arm - y0, d),
+                                       min(0.05, arm_w * 0.4))))
+        tilt = u(8.0, 16.0)
+        bh = u(0.8, 0.98) - y0
+        bt = u(0.14, 0.22)
+        back = _cushion((0, 0, 0), (w, bh, bt), 0.05)
+        parts.append(_tilted(back, tilt, (0, y0 + bh / 2, d / 2 - bt / 2 + 0.03)))
+        if rng.random() < 0.5:  # back cushion
+            parts.append(_tilted(_cushion((0, 0, 0), (w - 2 * arm_w, bh * 0.55, 0.12), 0.05), tilt,
+                                 (0, h + bh * 0.25, d / 2 - bt - 0.04)))
+        if rng.random() < 0.4:  # wings
+            wing = _cushion((w / 2 - 0.05, 0, 0), (0.1, 0.3, 0.3), 0.04)
+            parts.append(mirrored(_tilted(wing, tilt, (0, y0 + bh - 0.2, d / 2 - 0.2))))
+        return parts
+    # open wooden armchair: upright or lounge, arm posts on the front legs or set back, open,
+    # panelled or spindled sides, padded or slatted back
+    lounge = rng.random() < 0.4
+    h = u(0.36, 0.41) if lounge else u(0.42, 0.46)
+    w, d = u(0.56, 0.68), (u(0.54, 0.64) if lounge else u(0.5, 0.58))
+    s = u(0.035, 0.05)
+    xl, zf, zb = w / 2 - s / 2, -d / 2 + s / 2, d / 2 - s / 2
+    y_arm = h + u(0.18, 0.26)
+    tilt = u(14.0, 24.0) if lounge else u(6.0, 14.0)
+    hb = u(0.4, 0.55)
+    t_cushion = u(0.07, 0.14)
+    y_frame = h - t_cushion - 0.025  # the frame rail's top is 5 mm inside the cushion
+    parts = [box((0, y_frame, 0), (w - 0.02, 0.06, d - 0.02))]
+    z_post = zf + (0.0 if rng.random() < 0.5 else u(0.08, 0.16))
+    if z_post == zf:  # the front legs rise into the arm posts
+        parts.append(mirrored(_square_post((xl, 0.0, zf), (xl, y_arm, zf + 0.03), s, 0.85 * s)))
+    else:
+        parts.append(mirrored(_square_post((xl, 0.0, zf), (xl, y_frame + 0.02, zf), s)))
+        parts.append(mirrored(_square_post((xl, y_frame - 0.02, z_post), (xl, y_arm, z_post + 0.02), 0.8 * s)))
+    top = (xl, h + hb, _back_at(h + hb, h, zb, tilt))
+    parts.append(mirrored(_square_post((xl, 0.0, zb + 0.03), (xl, y_frame, zb), s)))
+    parts.append(mirrored(_square_post((xl, y_frame - 0.03, zb), top, s, 0.85 * s)))
+    z_arm_back = _back_at(y_arm, h, zb, tilt)
+    arm_w = u(0.05, 0.12)
+    arm = _rounded_box((xl + arm_w / 2 - s / 2, y_arm + 0.012, (zf + z_arm_back) / 2 - 0.02),
+                       (arm_w, 0.025, z_arm_back - zf + 0.1), 0.01, 8)
+    parts.append(mirrored(arm))
+    sides = str(rng.choice(["open", "panel", "spindles"]))
+    if sides == "panel":
+        parts.append(mirrored(box((xl, (0.12 + y_arm) / 2, (zf + zb) / 2), (0.02, y_arm - 0.12, zb - zf))))
+    else:
+        parts += _stretchers("side", xl, zf, zb, u(0.12, 0.2), 0.7 * s)
+        if sides == "spindles":
+            n = int(rng.integers(2, 5))
+            for z in np.linspace(z_post + 0.06, z_arm_back - 0.06, n):
+                parts.append(mirrored(cylinder_between((xl, y_frame, z), (xl, y_arm + 0.005, z), 0.009, segments=12)))
+    parts.append(_cushion((0, h - t_cushion / 2, -0.01), (w - 2 * s - 0.01, t_cushion, d - 0.04), 0.035))
+    bh = hb - u(0.05, 0.12)
+    y_mid = h + hb - bh / 2 - 0.01
+    z_mid = _back_at(y_mid, h, zb, tilt)
+    if rng.random() < 0.6:
+        back_pad = _cushion((0, 0, 0), (w - 2 * s + 0.01, bh, u(0.05, 0.09)), 0.025)
+        parts.append(_tilted(back_pad, tilt, (0, y_mid, z_mid)))
+    else:  # top rail and vertical slats
+        y_rail = h + hb - 0.045
+        parts.append(_tilted(box((0, 0, 0), (2 * xl, 0.07, 0.025)), tilt, (0, y_rail, _back_at(y_rail, h, zb, tilt))))
+        n = int(rng.integers(3, 7))
+        y0, y1 = h + 0.02, h + hb - 0.06
+        for x in np.linspace(-xl + 0.06, xl - 0.06, n):
+            parts.append(_tilted(box((0, 0, 0), (0.035, (y1 - y0) / np.cos(np.radians(tilt)), 0.018)), tilt,
+                                 (x, (y0 + y1) / 2, _back_at((y0 + y1) / 2, h, zb, tilt))))
+    return parts
+
+
+def _bar_stool(rng: np.random.Generator) -> list[Manifold]:
+    u = rng.uniform
+    h = u(0.62, 0.8)
+    round_seat = rng.random() < 0.5
+    t = u(0.04, 0.08)
+    if round_seat:
+        r_seat = u(0.17, 0.22)
+        parts = [_lathe([(r_seat - t * 0.4, h - t), (r_seat, h - t * 0.5), (r_seat - t * 0.3, h - 0.005),
+                         (r_seat - t * 0.8, h)], segments=32)]
+        half = r_seat * 0.72
+    else:
+        side = u(0.36, 0.42)
+        parts = [_cushion((0, h - t / 2, 0), (side, t, side), t * 0.4)]
+        half = side / 2 - 0.03
+    y_ring = u(0.22, 0.32)
+    if rng.random() < 0.55:  # four splayed legs through a foot ring
+        splay = u(0.04, 0.09)
+        s = u(0.025, 0.035)
+        y_top = h - t
+        leg_top, leg_bottom = half * 0.85, half * 0.85 + splay
+        for z in (-1, 1):
+            parts.append(mirrored(cylinder_between((leg_bottom, 0, z * leg_bottom), (leg_top, y_top + 0.005,
+                                                                                   z * leg_top), 0.45 * s, 0.5 * s,
+                                                   segments=16)))
+        parts.append(_rounded_box((0, y_top - 0.013, 0), (2 * leg_top + s, 0.03, 2 * leg_top + s), 0.008, 8))
+        at_ring = leg_bottom + (leg_top - leg_bottom) * y_ring / y_top
+        parts.append(_ring_y((0, y_ring, 0), at_ring * np.sqrt(2), u(0.011, 0.015)))
+    else:  # pedestal: base dish, column, foot ring on spokes
+        rb = u(0.2, 0.25)
+        parts.append(_lathe([(rb, 0.0), (rb, 0.012), (rb * 0.6, 0.035), (0.05, 0.05)], segments=32))
+        parts.append(cylinder_between((0, 0.03, 0), (0, h - t + 0.005, 0), u(0.025, 0.035), segments=_ROUND))
+        parts.append(_lathe([(0.09, h - t - 0.02), (0.12, h - t + 0.002)], segments=24))
+        rr = u(0.15, 0.2)
+        parts.append(_ring_y((0, y_ring, 0), rr, u(0.011, 0.015)))
+        for a in (45.0, 135.0):
+            c = np.radians(a)
+            parts.append(mirrored(cylinder_between((0, y_ring, 0), (rr * np.sin(c), y_ring, rr * np.cos(c)), 0.01,
+                                                   segments=10)))
+    # low back: two posts from the seat rear and a curved rail or a pad
+    tilt = u(5.0, 15.0)
+    hb = u(0.2, 0.35)
+    z0 = half * 0.9
+    xp = u(0.08, 0.14)
+    top_y = h + hb
+    parts.append(mirrored(cylinder_between((xp, h - t / 2, z0), (xp, top_y, _back_at(top_y, h, z0, tilt)), 0.012,
+                                           segments=12)))
+    bh = u(0.06, 0.12)
+    y_b = top_y - bh / 2
+    z_b = _back_at(y_b, h, z0, tilt)
+    if rng.random() < 0.5:
+        band = _arc_band(u(0.2, 0.3), 2 * xp + u(0.12, 0.2), 0.02, bh, -bh / 2, xp, 12)
+        parts.append(_tilted(band, tilt, (0, y_b, z_b + 0.005)))
+    else:
+        parts.append(_tilted(_cushion((0, 0, 0), (2 * xp + u(0.1, 0.16), bh + 0.04, 0.04), 0.015), tilt,
+                             (0, y_b, z_b + 0.01)))
+    return parts
+
+
+def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
+    """One watertight, mirror-symmetric chair of ``variant`` (metres, +Y up, seat front towards -Z)."""
+    builders = {"four_leg": _four_leg, "dining": _dining, "office": _office, "bar_stool": _bar_stool,
+                "cantilever": lambda r: _tubular(r, sled=False), "sled": lambda r: _tubular(r, sled=True),
+                "armchair": lambda r: _armchair(r, club=False), "club": lambda r: _armchair(r, club=True)}
+    if variant not in builders:
+        raise ValueError(f"unknown chair variant {variant!r}; expected one of {', '.join(VARIANTS)}")
+    return _solid(builders[variant](rng))
