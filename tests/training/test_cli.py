@@ -15,7 +15,8 @@ def write_family(folder, k=3):
     folder.mkdir()
     rng = np.random.default_rng(0)
     for i in range(k):
-        m = [trimesh.creation.icosphere(2), trimesh.creation.box().subdivide(), trimesh.creation.capsule(count=[10, 10])][i]
+        m = [trimesh.creation.icosphere(2), trimesh.creation.box().subdivide(),
+             trimesh.creation.capsule(count=[10, 10])][i]
         m.apply_scale(rng.uniform(0.5, 2.0, 3))
         m.export(folder / f"model_{i}.obj")
     return folder
@@ -45,7 +46,8 @@ def test_bad_mesh_is_named_and_nothing_is_written(tmp_path, capsys):
 
 def test_skip_bad_goes_on_without_the_bad_file(tmp_path, caplog):
     meshes = write_family(tmp_path / "in")
-    (meshes / "cloud.ply").write_bytes(trimesh.PointCloud(np.random.default_rng(0).random((50, 3))).export(file_type="ply"))
+    cloud = trimesh.PointCloud(np.random.default_rng(0).random((50, 3)))
+    (meshes / "cloud.ply").write_bytes(cloud.export(file_type="ply"))
     out = tmp_path / "out"
     argv = ["graph", "--category", "thing", "--meshes", str(meshes), "--out", str(out), "--skip-bad", "--no-plot"]
     assert main([*argv, *FAST]) == 0
