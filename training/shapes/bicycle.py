@@ -21,6 +21,7 @@ from math import cos, radians, sin, sqrt
 import numpy as np
 import trimesh
 
+from .mesh_tools import needle_free_mesh
 from .parts import (
     CrossSection,
     Manifold,
@@ -28,7 +29,6 @@ from .parts import (
     cylinder_between,
     ellipsoid,
     sphere,
-    to_trimesh,
     torus_x,
     union,
 )
@@ -48,45 +48,7 @@ def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
         raise ValueError(f"unknown bicycle variant {variant!r}; expected one of {', '.join(VARIANTS)}")
     centre, side = builders[variant](rng)
     solid = union(centre + side + [p.mirror((1.0, 0.0, 0.0)) for p in side])
-    return _clean_mesh(solid)
-
-
-def _clean_mesh(solid: Manifold) -> trimesh.Trimesh:
-    """The solid as a mesh without needle or cap triangles.
-
-    Where two curved surfaces cross right next to a vertex, the union can leave a triangle only
-    ~1e-8 of the model's size high (a few models in a hundred). Manifold's ``simplify`` collapses
-    them, though not at every tolerance: take the first tolerance (at most 3e-5 of the size, far
-    below anything visible) whose mesh has none; failing that (about one model in a thousand),
-    collapse the needles' short edges directly.
-    """
-    box = np.asarray(solid.bounding_box(), float)
-    size = float(np.linalg.norm(box[3:] - box[:3]))
-    for tol in (0.0, 1e-6, 3e-6, 1e-5, 3e-5):
-        mesh = to_trimesh(solid.as_original().simplify(tol * size) if tol else solid)
-        thin = ~trimesh.triangles.nondegenerate(mesh.triangles / size) | (mesh.area_faces < 1e-12 * size**2)
-        if not thin.any():
-            return mesh
-    return _collapse_short_edges(to_trimesh(solid), 1e-6 * size)
-
-
-def _collapse_short_edges(mesh: trimesh.Trimesh, length: float) -> trimesh.Trimesh:
-    """``mesh`` with every edge shorter than ``length`` collapsed, if it stays closed."""
-    parent = np.arange(len(mesh.vertices))
-    for a, b in mesh.edges_unique[mesh.edges_unique_length < length]:
-        ra, rb = a, b
-        while parent[ra] != ra:
-            ra = parent[ra]
-        while parent[rb] != rb:
-            rb = parent[rb]
-        parent[max(ra, rb)] = min(ra, rb)
-    for v in range(len(parent)):
-        parent[v] = parent[parent[v]]
-    faces = parent[mesh.faces]
-    keep = (faces[:, 0] != faces[:, 1]) & (faces[:, 1] != faces[:, 2]) & (faces[:, 2] != faces[:, 0])
-    out = trimesh.Trimesh(mesh.vertices, faces[keep], process=False)
-    out.remove_unreferenced_vertices()
-    return out if out.is_watertight and out.is_winding_consistent else mesh
+    return needle_free_mesh(solid)
 
 
 def _p(z: float, y: float, x: float = 0.0) -> np.ndarray:

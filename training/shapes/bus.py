@@ -21,8 +21,25 @@ import numpy as np
 import trimesh
 from manifold3d import OpType
 
-from .car import arch_pocket, finish, prism_x, prism_y, prism_z, recess, rounded_outline, section, tyre_x
-from .parts import CrossSection, Manifold, box, cylinder_between, mirrored, rounded_box, tube_path, union
+from .mesh_tools import crumb_free_mesh
+from .parts import (
+    CrossSection,
+    Manifold,
+    arch_pocket,
+    box,
+    cylinder_between,
+    mirrored,
+    prism_x,
+    prism_y,
+    prism_z,
+    recess,
+    rounded_box,
+    rounded_outline,
+    section,
+    tube_path,
+    tyre_x,
+    union,
+)
 
 VARIANTS: tuple[str, ...] = ("city", "double_decker", "coach", "minibus", "articulated", "school")
 
@@ -337,7 +354,7 @@ def build(s: BusSpec) -> trimesh.Trimesh:
         parts.append(_hood(s))
     body = union(parts)
     body, running = _wheels(body, s)
-    return finish(union([body, *running, *_fittings(s)]))
+    return crumb_free_mesh(union([body, *running, *_fittings(s)]))
 
 
 # --------------------------------------------------------------------------- sub-types

@@ -15,39 +15,36 @@ A car is drawn in metres with its front bumper at z = 0 and its tail at z = L (f
 
 The sub-types differ in the profile itself (bonnet length, roof line, boot or none, bed), in the
 window layout (two, four or five doors, quarter windows, panel van) and in optional parts, not
-only in scale. The general helpers (prisms, ``recess``, ``tyre_x``, ``finish``) are reused by
-``training.shapes.bus``.
+only in scale.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 
 import manifold3d as m3d
 import numpy as np
 import trimesh
 
+from .mesh_tools import crumb_free_mesh
 from .parts import (
-    CrossSection,
+    WHEEL_SEGMENTS,
     Manifold,
+    arch_pocket,
     box,
     cylinder_between,
-    hull,
     mirrored,
+    prism_x,
+    prism_y,
+    prism_z,
+    recess,
     rounded_box,
-    to_trimesh,
-    torus_x,
+    rounded_outline,
+    section,
+    tyre_x,
     union,
 )
 
 VARIANTS: tuple[str, ...] = ("sedan", "hatchback", "suv", "pickup", "van", "sports", "estate", "coupe")
-
-#: segments around a tyre; with 6 around its shoulder a car stays at 2-5k vertices
-WHEEL_SEGMENTS = 32
-
-#: metres; the final solid is simplified at this tolerance, which collapses the sub-millimetre
-#: slivers that booleans leave where surfaces meet edge-on, without moving anything visibly
-SIMPLIFY_TOL = 3e-5
 
 #: width of the pillars and roof rail framing the side windows (side view, metres)
 GLASS_INSET = 0.075
@@ -56,143 +53,6 @@ GLASS_INSET = 0.075
 #: axis would be coplanar with some of them (micro-tunnels and specks in the boolean); window
 #: recesses shift along slightly skewed directions instead
 SKEW = 0.15
-
-#: metres; triangles smaller than this all round are collapsed (see ``finish``)
-CRUMB = 1e-4
-
-#: closed shells smaller than this fraction of the model's volume are boolean specks, not parts
-SPECK_FRACTION = 1e-6
-
-
-# --------------------------------------------------------------------------- general helpers
-
-
-def section(points: Sequence[Sequence[float]]) -> CrossSection:
-    """A simple polygon (n, 2), either orientation, as a CrossSection."""
-    return CrossSection([np.asarray(points, float).tolist()], m3d.FillRule.EvenOdd)
-
-
-def rounded_outline(corners: Sequence[Sequence[float]], radii: Sequence[float], segments: int = 16) -> CrossSection:
-    """Convex outline: the hull of circles of ``radii`` (n,) centred on ``corners`` (n, 2)."""
-    circles = [CrossSection.circle(float(r), segments).translate((float(c[0]), float(c[1])))
-               for c, r in zip(corners, radii, strict=True)]
-    return CrossSection.batch_hull(circles)
-
-
-def prism_x(cs: CrossSection, x0: float, x1: float) -> Manifold:
-    """``cs`` drawn in the side-view (z, y) plane, extruded over x in [x0, x1]."""
-    # extrude along +z', then turn -90 deg about Y: (x', y', z') -> (-z', y', x'), a rotation
-    return Manifold.extrude(cs, float(x1 - x0)).rotate((0.0, -90.0, 0.0)).translate((float(x1), 0.0, 0.0))
-
-
-def prism_y(cs: CrossSection, y0: float, y1: float) -> Manifold:
-    """``cs`` drawn in the plan (x, z) plane, extruded over y in [y0, y1]."""
-    # turn +90 deg about X: (x', y', z') -> (x', -z', y')
-    return Manifold.extrude(cs, float(y1 - y0)).rotate((90.0, 0.0, 0.0)).translate((0.0, float(y1), 0.0))
-
-
-def prism_z(cs: CrossSection, z0: float, z1: float) -> Manifold:
-    """``cs`` drawn in the front-view (x, y) plane, extruded over z in [z0, z1]."""
-    return Manifold.extrude(cs, float(z1 - z0)).translate((0.0, 0.0, float(z0)))
-
-
-def recess(solid: Manifold, region: Manifold, depth: float, directions: Sequence[Sequence[float]]) -> Manifold:
-    """Sink the faces of ``solid`` that look along any of ``directions`` (3,) by ``depth``, inside
-    ``region``: windows, lights and panels that read as edges in a shaded render.
-
-    A point is cut when moving it by ``depth`` along one of the directions leaves the solid. The
-    cutter is ``region`` minus the solid's inward-shifted copies, so it reaches past the surface
-    (a cutter flush with the surface would leave a zero-thickness membrane and a void).
-    """
-    cores = [solid.translate(tuple(-float(depth) * np.asarray(d, float))) for d in directions]
-    core = cores[0] if len(cores) == 1 else Manifold.batch_boolean(cores, m3d.OpType.Intersect)
-    return solid - (region - core)
-
-
-def tyre_x(center: Sequence[float], radius: float, width: float, outward: float, rim: float = 0.65,
-           spokes: int = 5, dish: float | None = None, segments: int = WHEEL_SEGMENTS) -> Manifold:
-    """A road wheel with axis X: a tyre with rounded shoulders, the rim face on the ``outward``
-    side (+1 or -1 along X) sunk by ``dish`` with a hub and ``spokes`` (0: a plain disc).
-
-    Its lowest point is exactly ``center[1] - radius``: with ``segments`` a multiple of 4 a
-    vertex points straight down, so the tyre stands on the ground plane.
-    """
-    c = np.asarray(center, float)
-    shoulder = min(0.3 * width, 0.22 * radius)
-    half = width / 2 - shoulder
-    tori = [torus_x(c + [s * half, 0, 0], radius - shoulder, shoulder, segments, 6) for s in (-1, 1)]
-    wheel = hull(tori)
-    dish = 0.22 * width if dish is None else dish
-    face = c[0] + outward * width / 2
-    inner = face - outward * dish
-    rim_r = rim * radius
-    wheel = wheel - cylinder_between([inner, c[1], c[2]], [face + outward * 0.1 * width, c[1], c[2]], rim_r,
-                                     segments=segments)
-    hub_out = inner + outward * 0.7 * dish
-    parts = [wheel, cylinder_between([inner - outward * 0.01, c[1], c[2]], [hub_out, c[1], c[2]],
-                                     0.24 * rim_r, segments=12)]
-    if spokes:
-        t = max(0.2 * rim_r, 0.04)  # >= 0.8 % of a car's size: survives voxelisation
-        lo, hi = sorted((inner - outward * 0.01 * width, inner + outward * 0.5 * dish))
-        for k in range(spokes):
-            spoke = box([(lo + hi) / 2, 0, 0.6 * rim_r], [hi - lo, t, 0.82 * rim_r])
-            parts.append(spoke.rotate((360.0 * k / spokes, 0.0, 0.0)).translate((0.0, c[1], c[2])))
-    return union(parts)
-
-
-def finish(solid: Manifold) -> trimesh.Trimesh:
-    """The union of a model's parts as its final mesh.
-
-    Three clean-ups for what booleans of nearly coincident surfaces leave behind: the solid is
-    simplified at ``SIMPLIFY_TOL``, closed specks (``SPECK_FRACTION``) are dropped, and crumbs
-    (triangles whose longest edge is under ``CRUMB``, typically where three parts meet) are
-    collapsed to points, provided the result is still closed and consistently wound.
-    """
-    solid = solid.simplify(SIMPLIFY_TOL)
-    shells = solid.decompose()
-    if len(shells) > 1:
-        total = sum(max(p.volume(), 0.0) for p in shells)
-        solid = Manifold.compose([p for p in shells if p.volume() > SPECK_FRACTION * total])
-    return _collapse_crumbs(to_trimesh(solid))
-
-
-def _collapse_crumbs(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    verts, faces = mesh.vertices, mesh.faces
-    tri = verts[faces]
-    longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
-    crumbs = faces[longest < CRUMB]
-    if not len(crumbs):
-        return mesh
-    parent = np.arange(len(verts))
-
-    def root(i: int) -> int:
-        while parent[i] != i:
-            parent[i] = parent[parent[i]]
-            i = parent[i]
-        return i
-
-    for a, b, c in crumbs:
-        ra, rb, rc = root(a), root(b), root(c)
-        parent[rb] = ra
-        parent[rc] = ra
-    groups = np.array([root(i) for i in range(len(verts))])
-    # each group moves to its centroid: mirror-image crumbs collapse to mirror-image points
-    sums = np.zeros_like(verts)
-    np.add.at(sums, groups, verts)
-    counts = np.bincount(groups, minlength=len(verts))[:, None]
-    new_verts = np.where(counts > 0, sums / np.maximum(counts, 1), verts)[groups]
-    new_faces = groups[faces]
-    ordered = np.sort(new_faces, axis=1)
-    keep = (ordered[:, 0] != ordered[:, 1]) & (ordered[:, 1] != ordered[:, 2])
-    out = trimesh.Trimesh(new_verts, new_faces[keep], process=False)
-    out.remove_unreferenced_vertices()
-    unique = len(np.unique(np.sort(out.faces, axis=1), axis=0)) == len(out.faces)
-    return out if unique and out.is_watertight and out.is_winding_consistent and out.volume > 0 else mesh
-
-
-def arch_pocket(x_in: float, x_out: float, y: float, z: float, radius: float) -> Manifold:
-    """Wheel-well pocket on the +X flank: a cylinder of ``radius`` over x in [x_in, x_out]."""
-    return cylinder_between([x_in, y, z], [x_out, y, z], radius, segments=WHEEL_SEGMENTS)
 
 
 # --------------------------------------------------------------------------- car description
@@ -418,7 +278,7 @@ def build(s: CarSpec) -> trimesh.Trimesh:
     if s.rear == "bed":
         body = _bed(body, s)
     body, running = _wheels_and_arches(body, s)
-    return finish(union([body, _glasshouse(s), *running, *_extras(s)]))
+    return crumb_free_mesh(union([body, _glasshouse(s), *running, *_extras(s)]))
 
 
 # --------------------------------------------------------------------------- sub-types

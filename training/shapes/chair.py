@@ -25,13 +25,12 @@ the back at +Z. Parts are centred on X = 0 (seat, back, rails) or built at x > 0
 from __future__ import annotations
 
 from collections.abc import Sequence
-from functools import cache
 
 import manifold3d as m3d
 import numpy as np
 import trimesh
-from scipy.spatial import ConvexHull
 
+from .mesh_tools import sliver_free_mesh
 from .parts import (
     CrossSection,
     Manifold,
@@ -39,7 +38,10 @@ from .parts import (
     cylinder_between,
     extrude_profile_y,
     mirrored,
-    to_trimesh,
+    qhull,
+    qhull_points,
+    qhull_rounded_box,
+    qhull_tube,
     union,
 )
 
@@ -49,72 +51,14 @@ VARIANTS: tuple[str, ...] = ("four_leg", "dining", "office", "cantilever", "armc
 #: segments of the corner spheres of upholstery and of round legs
 _SOFT = 24
 _ROUND = 32
-#: metres; no edge of a finished chair is longer (see ``_solid``)
+#: metres; no edge of a finished chair is longer (a leg or panel of one long facet would not
+#: bend under the free-form deformation)
 _MAX_EDGE = 0.15
-#: shells smaller than this fraction of the main body are boolean specks where surfaces touch
-_SPECK = 1e-6
-#: metres; the union is simplified at the first of these tolerances that leaves no degenerate
-#: triangle (after ``_clean_slivers``): simplifying collapses most of the nanometre needles that
-#: booleans leave where two surfaces nearly touch; the first is almost always enough
-_SLIVER = (1e-7, 1e-6, 1e-5)
 
 Point = Sequence[float]
 
 
 # --------------------------------------------------------------------------- primitives
-
-
-@cache
-def _unit_sphere(segments: int) -> np.ndarray:
-    """Vertices of manifold3d's unit sphere: (n, 3) float64, mirror-symmetric across X = 0."""
-    return np.asarray(Manifold.sphere(1.0, segments).to_mesh64().vert_properties)[:, :3].copy()
-
-
-def _hull_points(points: np.ndarray) -> Manifold:
-    """Convex hull of ``points`` (n, 3) by Qhull, as a closed, outward-oriented solid.
-
-    manifold3d's ``batch_hull`` (behind ``parts.hull``, ``rounded_box`` and ``capsule_between``)
-    now and then drops a whole corner sphere or leaves zero-area faces on the many coplanar
-    points of such hulls (about one rounded box in a hundred), which also breaks the mirror
-    symmetry; Qhull's triangulated hull does not.
-    """
-    pts = np.asarray(points, dtype=np.float64)
-    ch = ConvexHull(pts, qhull_options="Qt")
-    used, tris = np.unique(ch.simplices, return_inverse=True)
-    tris = tris.reshape(-1, 3)
-    v = pts[used]
-    normal = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
-    flip = np.einsum("ij,ij->i", normal, ch.equations[:, :3]) < 0
-    tris[flip] = tris[flip][:, ::-1]
-    return Manifold(m3d.Mesh64(vert_properties=np.ascontiguousarray(v),
-                               tri_verts=np.ascontiguousarray(tris, dtype=np.uint64)))
-
-
-def _hull(parts: Sequence[Manifold]) -> Manifold:
-    return _hull_points(np.vstack([np.asarray(p.to_mesh64().vert_properties)[:, :3] for p in parts]))
-
-
-def _spheres(centers: Sequence[Point], radii: Sequence[float], segments: int) -> np.ndarray:
-    unit = _unit_sphere(segments)
-    return np.vstack([np.asarray(c, float) + r * unit for c, r in zip(centers, radii, strict=True)])
-
-
-def _rounded_box(center: Point, size: Point, radius: float, segments: int = 8) -> Manifold:
-    """Box of ``size`` centred on ``center`` with edges rounded to ``radius``."""
-    size = np.asarray(size, float)
-    r = float(min(radius, 0.49 * size.min()))
-    corners = np.asarray(center, float) + (size / 2 - r) * np.array(
-        [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-    return _hull_points(_spheres(corners, [r] * 8, segments))
-
-
-def _capsule(p0: Point, p1: Point, radius: float, segments: int = 12) -> Manifold:
-    return _hull_points(_spheres([p0, p1], [radius, radius], segments))
-
-
-def _tube(points: Sequence[Point], radius: float, segments: int = 12) -> Manifold:
-    """A bent rod through ``points``: capsules between consecutive points."""
-    return union([_capsule(points[i], points[i + 1], radius, segments) for i in range(len(points) - 1)])
 
 
 def _rounded_rect(sx: float, sz: float, r: float, n: int = 4) -> list[tuple[float, float]]:
@@ -136,7 +80,7 @@ def _square_post(p0: Point, p1: Point, s0: float, s1: float | None = None, r: fl
     for p, s in ((p0, s0), (p1, s1)):
         xz = np.asarray(_rounded_rect(s, s, r, 4))
         ends.append(np.column_stack([xz[:, 0] + p[0], np.full(len(xz), float(p[1])), xz[:, 1] + p[2]]))
-    return _hull_points(np.vstack(ends))
+    return qhull_points(np.vstack(ends))
 
 
 def _lathe(profile_ry: Sequence[tuple[float, float]], x: float = 0.0, z: float = 0.0,
@@ -179,98 +123,6 @@ def _back_at(y: float, seat_y: float, z0: float, tilt: float) -> float:
     return z0 + (y - seat_y) * np.tan(np.radians(tilt))
 
 
-def _sliver_mask(vertices: np.ndarray, faces: np.ndarray, diag: float) -> np.ndarray:
-    """(m,) bool: triangles with an area below 1e-12 diag**2 or a height below 1e-8 diag."""
-    tri = vertices[faces]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
-    return (area <= 1e-12 * diag**2) | (2 * area <= 1e-8 * diag * longest)
-
-
-def _is_clean(mesh: trimesh.Trimesh) -> bool:
-    """No degenerate triangle, by trimesh's test and by area, at the scale of the canonical frame."""
-    diag = float(np.linalg.norm(mesh.extents))
-    return bool(mesh.nondegenerate_faces(height=1e-8 * diag).all() and (mesh.area_faces > 1e-12 * diag**2).all())
-
-
-def _clean_slivers(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """``mesh`` without degenerate triangles, still closed and oriented.
-
-    Booleans (and edge splitting after them) leave a few slivers where two surfaces nearly touch:
-    needles, with an edge of a few nanometres, whose edge is collapsed (where the two ends share
-    exactly the two apexes, so the mesh stays manifold), and caps, with the apex on the longest
-    edge, which is flipped with the neighbouring triangle. The surface moves by a sliver's height
-    at most.
-    """
-    if _is_clean(mesh):
-        return mesh
-    v, faces = mesh.vertices, mesh.faces.copy()
-    diag = float(np.linalg.norm(mesh.extents))
-    alive = np.ones(len(faces), bool)
-    for _ in range(8):
-        bad = np.flatnonzero(alive & _sliver_mask(v, faces, diag))
-        if not len(bad):
-            break
-        live = np.flatnonzero(alive)
-        edge_face = {(int(faces[f, i]), int(faces[f, (i + 1) % 3])): int(f) for f in live for i in range(3)}
-        neighbours: dict[int, set[int]] = {}
-        for (p, q) in edge_face:
-            neighbours.setdefault(p, set()).add(q)
-            neighbours.setdefault(q, set()).add(p)
-        touched: set[int] = set()
-        for f in bad:
-            tri = [int(x) for x in faces[f]]
-            if touched.intersection(tri):
-                continue  # its neighbourhood changed in this pass: look again in the next one
-            lengths = [np.linalg.norm(v[tri[(i + 1) % 3]] - v[tri[i]]) for i in range(3)]
-            k = int(np.argmin(lengths))
-            if lengths[k] < 1e-6 * diag:  # needle: collapse its short edge (a, b)
-                a, b, c = (tri[(k + j) % 3] for j in range(3))
-                g = edge_face.get((b, a))
-                d = None if g is None else next(int(x) for x in faces[g] if x not in (a, b))
-                if d is None or neighbours[a] & neighbours[b] != {c, d}:
-                    continue
-                alive[[f, g]] = False
-                for h in np.flatnonzero(alive & (faces == b).any(axis=1)):
-                    faces[h][faces[h] == b] = a
-                touched.update(neighbours[a] | neighbours[b] | {a, b})
-                continue
-            k = int(np.argmax(lengths))  # cap: flip its longest edge (a, b) with the neighbour
-            a, b, c = (tri[(k + j) % 3] for j in range(3))
-            g = edge_face.get((b, a))
-            if g is None:
-                continue
-            d = next(int(x) for x in faces[g] if x not in (a, b))
-            new = np.array([[a, d, c], [d, b, c]])
-            if d in neighbours[c] or _sliver_mask(v, new, diag).any():
-                continue
-            faces[f], faces[g] = new
-            touched.update((a, b, c, d))
-    out = trimesh.Trimesh(v, faces[alive], process=False)
-    out.remove_unreferenced_vertices()
-    return out
-
-
-def _solid(parts: list[Manifold]) -> trimesh.Trimesh:
-    """The union of ``parts`` as one mesh, with voids enclosed between parts filled in, boolean
-    specks dropped and degenerate slivers removed (``_SLIVER``, ``_clean_slivers``).
-
-    Edges longer than ``_MAX_EDGE`` are then split (the surface does not move): a leg or a panel
-    that is one long facet could not bend under the free-form deformation, which moves vertices
-    only.
-    """
-    whole = union(parts)
-    for tol in _SLIVER:
-        shells = whole.simplify(tol).decompose()
-        biggest = max(s.volume() for s in shells)
-        shells = [s for s in shells if s.volume() > _SPECK * biggest]
-        solid = Manifold.compose(shells) if len(shells) > 1 else shells[0]
-        mesh = _clean_slivers(to_trimesh(solid.refine_to_length(_MAX_EDGE)))
-        if _is_clean(mesh):
-            break
-    return mesh
-
-
 # --------------------------------------------------------------------------- shared pieces
 
 
@@ -308,7 +160,7 @@ def _apron(w: float, d: float, y_top: float, height: float, inset: float, th: fl
 
 
 def _cushion(center: Point, size: Point, r: float) -> Manifold:
-    return _rounded_box(center, size, r, _SOFT)
+    return qhull_rounded_box(center, size, r, _SOFT)
 
 
 # --------------------------------------------------------------------------- variants
@@ -342,7 +194,7 @@ def _four_leg(rng: np.random.Generator) -> list[Manifold]:
             y_strip, y_mid = h + 0.04, h + 0.02 + bh / 2
             strip = _tilted(_cushion((0, 0, 0), (bw, 0.06, t), t * 0.45), tilt, (0, y_strip, _back_at(y_strip, h, z0,
                                                                                                           tilt)))
-            parts.append(_hull([_cushion((0, h - t / 2, d / 2 - 0.05), (w, t, 0.1), t * 0.45), strip]))
+            parts.append(qhull([_cushion((0, h - t / 2, d / 2 - 0.05), (w, t, 0.1), t * 0.45), strip]))
             back_shell = _cushion((0, 0, 0), (bw, bh, t), t * 0.45)
             parts.append(_tilted(back_shell, tilt, (0, y_mid, _back_at(y_mid, h, z0, tilt))))
             return parts
@@ -443,7 +295,8 @@ def _dining(rng: np.random.Generator) -> list[Manifold]:
         y_arm = h + u(0.2, 0.25)
         z_arm = _back_at(y_arm, h, zb, tilt)
         post = _square_post((xl, y_under, zf + 0.04), (xl, y_arm, zf + 0.06), 0.8 * s, 0.7 * s)
-        arm = _rounded_box((xl + 0.005, y_arm + 0.012, (zf + z_arm) / 2), (0.05, 0.025, z_arm - zf + 0.03), 0.01, 8)
+        arm = qhull_rounded_box((xl + 0.005, y_arm + 0.012, (zf + z_arm) / 2), (0.05, 0.025, z_arm - zf + 0.03),
+                                0.01, 8)
         parts.append(mirrored(union([post, arm])))
     return parts
 
@@ -463,15 +316,15 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
         tip = direction * R + [0, 2 * caster_r + 0.02, 0]
         root = np.array([0, hub_y, 0])
         if arm_style == "flat":
-            arm = _hull([_rounded_box(root, (0.05, 0.05, 0.05), 0.01, 8),
-                         _rounded_box(tip, (0.035, 0.03, 0.035), 0.008, 8)])
+            arm = qhull([qhull_rounded_box(root, (0.05, 0.05, 0.05), 0.01, 8),
+                         qhull_rounded_box(tip, (0.035, 0.03, 0.035), 0.008, 8)])
         else:
             arm = cylinder_between(root, tip, 0.022, 0.016, segments=12)
         caster_c = direction * R + [0, caster_r, 0]
         caster = union([
             arm,
             cylinder_between(tip - [0, 0.01, 0], caster_c + [0, caster_r * 0.3, 0], 0.01, segments=10),
-            _rounded_box(caster_c + [0, caster_r * 0.5, 0.0], (0.04, caster_r * 1.2, 0.04), 0.01, 8),
+            qhull_rounded_box(caster_c + [0, caster_r * 0.5, 0.0], (0.04, caster_r * 1.2, 0.04), 0.01, 8),
             cylinder_between(caster_c - [0.018, 0, 0], caster_c + [0.018, 0, 0], caster_r, segments=16)])
         parts.append(caster if k == 0 else mirrored(caster))
 
@@ -481,9 +334,9 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
     if rng.random() < 0.6:
         parts.append(cylinder_between((0, hub_y + 0.03, 0), (0, hub_y + u(0.12, 0.2), 0), u(0.035, 0.045),
                                       segments=_ROUND))
-    parts.append(_rounded_box((0, y_mech, 0.02), (0.2, 0.05, 0.24), 0.012, 8))
+    parts.append(qhull_rounded_box((0, y_mech, 0.02), (0.2, 0.05, 0.24), 0.012, 8))
     # contoured seat: a slab with a rounded front lip
-    parts.append(_hull([_cushion((0, h - seat_t / 2, 0.01), (w, seat_t, d - 0.04), seat_t * 0.45),
+    parts.append(qhull([_cushion((0, h - seat_t / 2, 0.01), (w, seat_t, d - 0.04), seat_t * 0.45),
                         _cushion((0, h - seat_t / 2 - 0.01, -d / 2 + 0.04), (w - 0.04, seat_t, 0.08), seat_t * 0.48)]))
 
     # back on a spine from the mechanism
@@ -492,7 +345,7 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
     bw = u(0.4, 0.48)
     zb0 = d / 2 + u(0.0, 0.04)
     y_spine = b_low + 0.08
-    parts.append(_tube([(0, y_mech, 0.1), (0, y_mech - 0.01, zb0 + 0.02),
+    parts.append(qhull_tube([(0, y_mech, 0.1), (0, y_mech - 0.01, zb0 + 0.02),
                         (0, y_spine, _back_at(y_spine, h, zb0, tilt) + 0.03)], 0.02))
     y_mid = b_low + b_h / 2
     z_mid = _back_at(y_mid, h, zb0, tilt)
@@ -512,8 +365,8 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
     if rng.random() < 0.65:  # T-arms: a post from under the seat and a pad
         xa = w / 2 + u(0.0, 0.03)
         y_arm = h + u(0.18, 0.24)
-        post = _tube([(0.06, y_mech + 0.01, 0.04), (xa, y_mech + 0.01, 0.04), (xa, y_arm - 0.01, 0.04)], 0.018)
-        pad_a = _rounded_box((xa, y_arm, 0.02), (0.07, 0.03, u(0.22, 0.28)), 0.012, 8)
+        post = qhull_tube([(0.06, y_mech + 0.01, 0.04), (xa, y_mech + 0.01, 0.04), (xa, y_arm - 0.01, 0.04)], 0.018)
+        pad_a = qhull_rounded_box((xa, y_arm, 0.02), (0.07, 0.03, u(0.22, 0.28)), 0.012, 8)
         parts.append(mirrored(union([post, pad_a])))
     return parts
 
@@ -536,17 +389,17 @@ def _tubular(rng: np.random.Generator, sled: bool) -> list[Manifold]:
         z_f = -d / 2 + 0.02
         loop = [(xs, r, zb_floor), (xs, r, zf_floor + bend), (xs, r + bend, zf_floor), (xs, y_seat - bend, z_f),
                 (xs, y_seat, z_f + bend), (xs, y_seat, zb - bend), (xs, y_seat + bend * 0.5, zb), top]
-        side = [_tube(loop, r, 12),
-                _tube([(xs, y_seat, zb - 0.02), (xs, r + bend, zb_floor), (xs, r, zb_floor)], r, 12)]
+        side = [qhull_tube(loop, r, 12),
+                qhull_tube([(xs, y_seat, zb - 0.02), (xs, r + bend, zb_floor), (xs, r, zb_floor)], r, 12)]
     else:  # cantilever: floor U, front bend up, seat rail back, back post
         z_f = -d / 2 + u(0.0, 0.05)
         z_floor_back = d / 2 + u(-0.05, 0.05)
-        side = [_tube([(xs, r, z_floor_back), (xs, r, z_f + bend), (xs, r + bend * 0.3, z_f - 0.01),
+        side = [qhull_tube([(xs, r, z_floor_back), (xs, r, z_f + bend), (xs, r + bend * 0.3, z_f - 0.01),
                        (xs, y_seat - bend, z_f - 0.01), (xs, y_seat - bend * 0.2, z_f + bend * 0.6),
                        (xs, y_seat, zb - bend), (xs, y_seat + bend * 0.5, zb), top], r, 12)]
     if rng.random() < 0.4:  # arm loop from the front of the seat rail into the back post
         y_arm = h + u(0.18, 0.24)
-        side.append(_tube([(xs, y_seat, z_f + bend), (xs + 0.02, y_arm, z_f + 0.06),
+        side.append(qhull_tube([(xs, y_seat, z_f + bend), (xs + 0.02, y_arm, z_f + 0.06),
                            (xs + 0.02, y_arm, _back_at(y_arm, h, zb, tilt) - 0.04),
                            (xs, y_arm + 0.02, _back_at(y_arm + 0.02, h, zb, tilt))], r, 12))
     parts = [mirrored(union(side))]
@@ -585,7 +438,7 @@ def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
             style = str(rng.choice(["round", "square"]))
             parts += [mirrored(_leg(style, (x, y0 + 0.01, z_), (x, 0.0, z_), 0.04)) for z_ in (-z, z)]
         else:
-            parts.append(_rounded_box((0, 0.03, 0), (w - 0.06, 0.06, d - 0.06), 0.01, 8))
+            parts.append(qhull_rounded_box((0, 0.03, 0), (w - 0.06, 0.06, d - 0.06), 0.01, 8))
         base_t = h - 0.1 - y0
         parts.append(_cushion((0, y0 + base_t / 2, 0), (w, base_t, d), 0.03))
         parts.append(_cushion((0, h - 0.05, -0.03), (w - 2 * arm_w + 0.01, 0.12, d - 0.14), 0.04))
@@ -627,7 +480,7 @@ def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
     parts.append(mirrored(_square_post((xl, y_frame - 0.03, zb), top, s, 0.85 * s)))
     z_arm_back = _back_at(y_arm, h, zb, tilt)
     arm_w = u(0.05, 0.12)
-    arm = _rounded_box((xl + arm_w / 2 - s / 2, y_arm + 0.012, (zf + z_arm_back) / 2 - 0.02),
+    arm = qhull_rounded_box((xl + arm_w / 2 - s / 2, y_arm + 0.012, (zf + z_arm_back) / 2 - 0.02),
                        (arm_w, 0.025, z_arm_back - zf + 0.1), 0.01, 8)
     parts.append(mirrored(arm))
     sides = str(rng.choice(["open", "panel", "spindles"]))
@@ -681,7 +534,7 @@ def _bar_stool(rng: np.random.Generator) -> list[Manifold]:
             parts.append(mirrored(cylinder_between((leg_bottom, 0, z * leg_bottom), (leg_top, y_top + 0.005,
                                                                                    z * leg_top), 0.45 * s, 0.5 * s,
                                                    segments=16)))
-        parts.append(_rounded_box((0, y_top - 0.013, 0), (2 * leg_top + s, 0.03, 2 * leg_top + s), 0.008, 8))
+        parts.append(qhull_rounded_box((0, y_top - 0.013, 0), (2 * leg_top + s, 0.03, 2 * leg_top + s), 0.008, 8))
         at_ring = leg_bottom + (leg_top - leg_bottom) * y_ring / y_top
         parts.append(_ring_y((0, y_ring, 0), at_ring * np.sqrt(2), u(0.011, 0.015)))
     else:  # pedestal: base dish, column, foot ring on spokes
@@ -722,4 +575,4 @@ def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
                 "armchair": lambda r: _armchair(r, club=False), "club": lambda r: _armchair(r, club=True)}
     if variant not in builders:
         raise ValueError(f"unknown chair variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return _solid(builders[variant](rng))
+    return sliver_free_mesh(builders[variant](rng), _MAX_EDGE)

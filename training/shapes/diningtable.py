@@ -16,7 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from .parts import CrossSection, Manifold, box, cylinder_between, extrude_profile_x, hull, to_trimesh, union
+from .mesh_tools import refined_mesh
+from .parts import CrossSection, Manifold, box, cylinder_between, extrude_profile_x, hull, union, with_mirrors
 
 VARIANTS: tuple[str, ...] = ("four_leg", "six_leg", "round_pedestal", "oval", "trestle", "square")
 
@@ -40,138 +41,6 @@ def _lathe(profile_ry: np.ndarray, x: float, z: float, y0: float = 0.0,
 def _rail(p0, p1, width: float, height: float) -> Manifold:
     """A horizontal beam of section ``width`` x ``height`` from p0 to p1 (3,), ends included."""
     return hull([box(p0, (width, height, width)), box(p1, (width, height, width))])
-
-
-def _sym(side: list[Manifold], centre: list[Manifold] = ()) -> list[Manifold]:
-    """Parts at x > 0, their mirror images, and the parts already centred on X = 0."""
-    return side + [p.mirror((1.0, 0.0, 0.0)) for p in side] + list(centre)
-
-
-# ------------------------------------------------------------------------------ mesh finishing
-# (general tools, also used by the sofas; they would sit well in parts.py)
-
-def split_long_edges(vertices: np.ndarray, faces: np.ndarray,
-                     max_length: float) -> tuple[np.ndarray, np.ndarray]:
-    """Bisect every edge longer than ``max_length`` until none is, keeping the mesh conforming.
-
-    An edge is split (at its midpoint) or not for both faces that share it, so a watertight mesh
-    stays watertight; every new triangle lies inside an old one, so the surface does not move.
-
-    Parameters
-    ----------
-    vertices : (n, 3) float64
-    faces : (m, 3) int64, counter-clockwise from outside
-
-    Returns
-    -------
-    vertices : (n', 3) float64, the first n unchanged
-    faces : (m', 3) int64, with the orientation of their parents
-    """
-    v, f = np.asarray(vertices, float), np.asarray(faces, np.int64)
-    roll = np.array([[0, 1, 2], [1, 2, 0], [2, 0, 1]])
-    for _ in range(12):
-        edges = np.sort(f[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
-        key, inv = np.unique(edges[:, 0] * len(v) + edges[:, 1], return_inverse=True)
-        uniq = np.c_[key // len(v), key % len(v)]
-        long = np.linalg.norm(v[uniq[:, 0]] - v[uniq[:, 1]], axis=1) > max_length
-        if not long.any():
-            break
-        mid = np.full(len(uniq), -1)
-        mid[long] = len(v) + np.arange(long.sum())
-        v = np.vstack([v, (v[uniq[long, 0]] + v[uniq[long, 1]]) / 2])
-        m = mid[inv.reshape(-1)].reshape(-1, 3)  # midpoint of edge (0,1), (1,2), (2,0) or -1
-        split = m >= 0
-        count = split.sum(axis=1)
-        # rotate each face so that edge 0 is the split one (1 split) or edge 2 the whole one (2 splits)
-        r = np.where(count == 1, np.argmax(split, axis=1), (np.argmin(split, axis=1) + 1) % 3)
-        r[count != 1] = np.where(count[count != 1] == 2, r[count != 1], 0)
-        idx = roll[r]
-        fa = np.take_along_axis(f, idx, axis=1)
-        ma = np.take_along_axis(m, idx, axis=1)
-        a, b, c = fa.T
-        m0, m1, m2 = ma.T
-        out = [f[count == 0]]
-        one = count == 1
-        out += [np.c_[a, m0, c][one], np.c_[m0, b, c][one]]
-        two = count == 2
-        short = np.linalg.norm(v[a] - v[m1], axis=1) < np.linalg.norm(v[m0] - v[c], axis=1)
-        out += [np.c_[m0, b, m1][two], np.c_[a, m0, m1][two & short], np.c_[a, m1, c][two & short],
-                np.c_[a, m0, c][two & ~short], np.c_[m0, m1, c][two & ~short]]
-        three = count == 3
-        out += [np.c_[a, m0, m2][three], np.c_[m0, b, m1][three], np.c_[m2, m1, c][three],
-                np.c_[m0, m1, m2][three]]
-        f = np.vstack(out)
-    return v, f
-
-
-def flip_caps(vertices: np.ndarray, faces: np.ndarray, min_height: float) -> np.ndarray:
-    """Remove "caps", triangles whose third vertex lies on their longest edge (booleans leave them
-    where features of two parts line up), by flipping that edge into the neighbouring triangle.
-
-    Parameters
-    ----------
-    vertices : (n, 3) float64
-    faces : (m, 3) int64 of a closed, oriented mesh
-    min_height : float
-        A triangle whose height over its longest edge is below this is a cap.
-
-    Returns
-    -------
-    faces : (m, 3) int64, still closed and oriented; the surface moves by less than ``min_height``.
-    """
-    f = np.array(faces, np.int64)
-    for _ in range(4):
-        tri = vertices[f]
-        edges = tri[:, [1, 2, 0]] - tri  # edge i runs from vertex i to vertex i + 1
-        lengths = np.linalg.norm(edges, axis=2)
-        k = np.argmax(lengths, axis=1)
-        height = np.linalg.norm(np.cross(edges[:, 0], edges[:, 1]), axis=1) / lengths[np.arange(len(f)), k]
-        bad = np.flatnonzero(height < min_height)
-        if not len(bad):
-            break
-        done: set[int] = set()
-        for t in bad:
-            p, q, r = f[t, k[t]], f[t, (k[t] + 1) % 3], f[t, (k[t] + 2) % 3]
-            n = np.flatnonzero(((f == q) & (np.roll(f, -1, axis=1) == p)).any(axis=1))
-            if t in done or len(n) != 1 or int(n[0]) in done:
-                continue
-            s = next(x for x in f[n[0]] if x != p and x != q)
-            if s == r or min(_tri_height(vertices[[q, r, s]]), _tri_height(vertices[[r, p, s]])) < min_height:
-                continue
-            f[t], f[n[0]] = (q, r, s), (r, p, s)  # n = (q, p, s) split at r, which lies on qp
-            done |= {int(t), int(n[0])}
-    return f if _is_closed(f) else np.asarray(faces, np.int64)
-
-
-def _tri_height(tri: np.ndarray) -> float:
-    """Height of the triangle (3, 3) over its longest edge."""
-    edges = tri[[1, 2, 0]] - tri
-    longest = max(float(np.linalg.norm(edges, axis=1).max()), 1e-300)
-    return float(np.linalg.norm(np.cross(edges[0], edges[1]))) / longest
-
-
-def _is_closed(faces: np.ndarray) -> bool:
-    """Every directed edge once, each with its reverse, and no repeated vertex in a face."""
-    e = faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2)
-    n = int(faces.max()) + 1
-    fwd, rev = e[:, 0] * n + e[:, 1], e[:, 1] * n + e[:, 0]
-    return bool((e[:, 0] != e[:, 1]).all() and len(np.unique(fwd)) == len(fwd)
-                and np.array_equal(np.sort(fwd), np.sort(rev)))
-
-
-def finish(solid: Manifold, min_vertices: int = MIN_VERTICES) -> trimesh.Trimesh:
-    """The model as a mesh without caps, its long edges split until it has ``min_vertices``.
-
-    Caps go before the splitting: flipping among the thin children of a near-cap makes new caps.
-    """
-    mesh = to_trimesh(solid)
-    diag = float(np.linalg.norm(mesh.extents))
-    v, f = mesh.vertices, flip_caps(mesh.vertices, mesh.faces, 1e-6 * diag)
-    length = 0.25 * diag
-    while len(v) < min_vertices:
-        v, f = split_long_edges(v, f, length)
-        length *= 0.85
-    return trimesh.Trimesh(v, f, process=False)
 
 
 # ---------------------------------------------------------------------------------------- tops
@@ -393,7 +262,7 @@ def _leg_table(rng: np.random.Generator, hx: float, hz: float, plan: Plan, n_pai
     apron = st.kind in ("turned", "tapered") or rng.random() < 0.6
     stretcher = str(rng.choice(["none", "h", "box"], p=[0.5, 0.25, 0.25]))
     side, centre = _legs_and_frame(rng, st, xs, lz, y1, apron, stretcher)
-    return union(_sym(side, centre + [top]))
+    return union(with_mirrors(side, centre + [top]))
 
 
 def make_four_leg(rng: np.random.Generator) -> Manifold:
@@ -435,7 +304,7 @@ def make_oval(rng: np.random.Generator) -> Manifold:
         px = rng.uniform(0.4, 0.6) * a
         ped = _pedestal(rng, y1, rng.uniform(0.7, 0.9) * b, 2, x=px, angles=[0.0, 180.0])
         ys = rng.uniform(0.15, 0.35)
-        return union(_sym(ped) + [top, _rail((-px, ys, 0.0), (px, ys, 0.0), 0.04, rng.uniform(0.05, 0.09))])
+        return union(with_mirrors(ped) + [top, _rail((-px, ys, 0.0), (px, ys, 0.0), 0.04, rng.uniform(0.05, 0.09))])
     top, y1 = _draw_top(rng, plan, _height(rng))
     st = _draw_leg_style(rng, ("tapered", "turned", "splayed", "round"))
     lx, lz = rng.uniform(0.5, 0.62) * a, rng.uniform(0.5, 0.62) * b
@@ -446,7 +315,7 @@ def make_oval(rng: np.random.Generator) -> Manifold:
         ring = _ellipse(k * a + at / 2, k * b + at / 2, 40)
         outer = _plan_prism(ring(0.0), y1 - ah, y1 + 0.003)
         centre.append(outer - _plan_prism(ring(at), y1 - ah - 0.01, y1 + 0.01))
-    return union(_sym(side, centre + [top]))
+    return union(with_mirrors(side, centre + [top]))
 
 
 def _plan_prism(outline_xz: np.ndarray, y0: float, y1: float) -> Manifold:
@@ -494,7 +363,7 @@ def make_trestle(rng: np.random.Generator) -> Manifold:
         side.append(box((tx + thick / 2 + tenon / 2, ys + 0.01, 0.0), (0.018, sh + 0.05, sw + 0.014)))
     if rng.random() < 0.4:  # a long rail under the top as well
         centre.append(box((0.0, y1 - 0.022, 0.0), (2 * tx, 0.05, 0.04)))
-    return union(_sym(side, centre))
+    return union(with_mirrors(side, centre))
 
 
 _MAKERS = {"four_leg": make_four_leg, "six_leg": make_six_leg, "round_pedestal": make_round_pedestal,
@@ -505,4 +374,4 @@ def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One dining table of ``variant`` (see VARIANTS), in metres, +Y up, long side along X."""
     if variant not in _MAKERS:
         raise ValueError(f"unknown diningtable variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return finish(_MAKERS[variant](rng))
+    return refined_mesh(_MAKERS[variant](rng), MIN_VERTICES)

@@ -27,13 +27,11 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import cache
 
-import manifold3d as m3d
 import numpy as np
 import trimesh
-from scipy.spatial import ConvexHull
 
+from .mesh_tools import sliver_free_mesh
 from .parts import (
     CrossSection,
     Manifold,
@@ -42,8 +40,14 @@ from .parts import (
     ellipsoid,
     extrude_profile_x,
     mirrored,
-    to_trimesh,
+    qhull,
+    qhull_capsule,
+    qhull_points,
+    qhull_rounded_box,
+    qhull_tube,
+    sphere_cloud,
     union,
+    wheel_x,
 )
 
 VARIANTS: tuple[str, ...] = ("sport", "cruiser", "scooter", "dirt", "touring", "naked")
@@ -53,70 +57,8 @@ _WHEEL_SEGMENTS = 32
 _TYRE_TUBE = 10
 #: segments of the spheres whose hulls make the bodywork
 _BLOB_SEGMENTS = 12
-#: shells smaller than this fraction of the main body are boolean specks where surfaces touch
-_SPECK = 1e-6
-#: metres; the union is simplified at the first of these tolerances that leaves no degenerate
-#: triangle (after ``_clean_slivers``): simplifying collapses most of the nanometre needles that
-#: booleans leave where two surfaces nearly touch; the first is almost always enough
-_SLIVER = (1e-7, 1e-6, 1e-5)
 
 Point = Sequence[float]
-
-
-# --------------------------------------------------------------------------- convex hulls
-
-
-@cache
-def _unit_sphere(segments: int) -> np.ndarray:
-    """Vertices of manifold3d's unit sphere: (n, 3) float64, mirror-symmetric across X = 0."""
-    return np.asarray(Manifold.sphere(1.0, segments).to_mesh64().vert_properties)[:, :3].copy()
-
-
-def _hull_points(points: np.ndarray) -> Manifold:
-    """Convex hull of ``points`` (n, 3) by Qhull, as a closed, outward-oriented solid.
-
-    manifold3d's ``batch_hull`` (behind ``parts.hull``, ``rounded_box`` and ``capsule_between``)
-    now and then drops a whole corner sphere or leaves zero-area faces on the many coplanar
-    points of such hulls (about one rounded box in a hundred), which also breaks the mirror
-    symmetry; Qhull's triangulated hull does not.
-    """
-    pts = np.asarray(points, dtype=np.float64)
-    ch = ConvexHull(pts, qhull_options="Qt")
-    used, tris = np.unique(ch.simplices, return_inverse=True)
-    tris = tris.reshape(-1, 3)
-    v = pts[used]
-    normal = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
-    flip = np.einsum("ij,ij->i", normal, ch.equations[:, :3]) < 0
-    tris[flip] = tris[flip][:, ::-1]
-    return Manifold(m3d.Mesh64(vert_properties=np.ascontiguousarray(v),
-                               tri_verts=np.ascontiguousarray(tris, dtype=np.uint64)))
-
-
-def _hull(parts: Sequence[Manifold]) -> Manifold:
-    return _hull_points(np.vstack([np.asarray(p.to_mesh64().vert_properties)[:, :3] for p in parts]))
-
-
-def _spheres(centers: Sequence[Point], radii: Sequence[float], segments: int) -> np.ndarray:
-    unit = _unit_sphere(segments)
-    return np.vstack([np.asarray(c, float) + r * unit for c, r in zip(centers, radii, strict=True)])
-
-
-def _rounded_box(center: Point, size: Point, radius: float, segments: int = 8) -> Manifold:
-    """Box of ``size`` centred on ``center`` with edges rounded to ``radius``."""
-    size = np.asarray(size, float)
-    r = float(min(radius, 0.49 * size.min()))
-    corners = np.asarray(center, float) + (size / 2 - r) * np.array(
-        [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
-    return _hull_points(_spheres(corners, [r] * 8, segments))
-
-
-def _capsule(p0: Point, p1: Point, radius: float, segments: int = 12) -> Manifold:
-    return _hull_points(_spheres([p0, p1], [radius, radius], segments))
-
-
-def _tube(points: Sequence[Point], radius: float, segments: int = 12) -> Manifold:
-    """A bent rod through ``points``: capsules between consecutive points."""
-    return union([_capsule(points[i], points[i + 1], radius, segments) for i in range(len(points) - 1)])
 
 
 # --------------------------------------------------------------------------- shared geometry
@@ -186,17 +128,12 @@ def _blob(points: Sequence[Point], radius: float, mirror: bool = True) -> Manifo
         if mirror and p[0] > 1e-9:
             centers.append((-float(p[0]), float(p[1]), float(p[2])))
             radii.append(r)
-    return _hull_points(_spheres(centers, radii, _BLOB_SEGMENTS))
+    return qhull_points(sphere_cloud(centers, radii, _BLOB_SEGMENTS))
 
 
 def _revolve_x(cs: CrossSection, center: Point, segments: int = _WHEEL_SEGMENTS) -> Manifold:
     """Revolve a (radius, axial) cross-section about the X axis through ``center``."""
     return Manifold.revolve(cs, segments).rotate((0.0, 90.0, 0.0)).translate(tuple(float(c) for c in center))
-
-
-def _cyl_x(center: Point, radius: float, width: float, segments: int = 20) -> Manifold:
-    c = np.asarray(center, float)
-    return cylinder_between(c - [width / 2, 0, 0], c + [width / 2, 0, 0], radius, segments=segments)
 
 
 def _tyre(center: Point, t: _Tyre) -> Manifold:
@@ -236,7 +173,7 @@ def _wheel(center: Point, t: _Tyre, style: str, spokes: int, hub_half: float, ph
     rim_r = t.r - 2 * t.radial
     parts = [_tyre(c, t), _ring(c, rim_r - 0.022, rim_r + 0.5 * t.radial, 1.5 * t.axial)]
     hub_r = 0.035 if style == "wire" else 0.05
-    parts.append(_cyl_x(c, hub_r, 2 * hub_half))
+    parts.append(wheel_x(c, hub_r, 2 * hub_half))
     if knobs:
         parts += _knobs(c, t, knobs, 0.028)
 
@@ -244,19 +181,20 @@ def _wheel(center: Point, t: _Tyre, style: str, spokes: int, hub_half: float, ph
         return c + np.array([x, r * np.sin(angle), r * np.cos(angle)])
 
     if style == "disc":
-        parts.append(_cyl_x(c, rim_r - 0.01, 0.7 * t.axial, segments=_WHEEL_SEGMENTS))
+        parts.append(wheel_x(c, rim_r - 0.01, 0.7 * t.axial, segments=_WHEEL_SEGMENTS))
         parts.append(_ring(c, 0.45 * rim_r, 0.6 * rim_r, 1.0 * t.axial))
     elif style in ("cast", "split"):
         for i in range(spokes):
             a = phase + 2 * np.pi * i / spokes
             if style == "cast":
-                parts.append(_capsule(radial_point(a, 0.8 * hub_r), radial_point(a, rim_r - 0.012), 0.017, 8))
+                parts.append(qhull_capsule(radial_point(a, 0.8 * hub_r), radial_point(a, rim_r - 0.012), 0.017, 8))
             else:
                 for da in (-0.09, 0.09):
-                    parts.append(_capsule(radial_point(a, 0.8 * hub_r), radial_point(a + da, rim_r - 0.012), 0.012, 8))
+                    parts.append(qhull_capsule(radial_point(a, 0.8 * hub_r), radial_point(a + da, rim_r - 0.012),
+                                               0.012, 8))
     else:  # wire: tangential lacing from the hub flange at +x to the rim centre, mirrored
         lace = np.arccos(min(0.9, 2.5 * hub_r / rim_r))
-        side = [_cyl_x(c + [hub_half * 0.8, 0, 0], 1.4 * hub_r, 0.024)]
+        side = [wheel_x(c + [hub_half * 0.8, 0, 0], 1.4 * hub_r, 0.024)]
         for i in range(spokes):
             a = phase + 2 * np.pi * i / spokes
             sign = 1 if i % 2 == 0 else -1
@@ -270,8 +208,8 @@ def _wheel(center: Point, t: _Tyre, style: str, spokes: int, hub_half: float, ph
 def _front_discs(ch: _Chassis, radius: float) -> list[Manifold]:
     """Twin brake discs and calipers on the front hub, inboard of the fork legs."""
     x = ch.fork_x - 0.035
-    disc = _cyl_x(_xyz(x, ch.front_axle), radius, 0.02, segments=_WHEEL_SEGMENTS)
-    caliper = _rounded_box(_xyz(x + 0.012, ch.front_axle + (radius - 0.025) * ch.axis), (0.04, 0.08, 0.05), 0.012)
+    disc = wheel_x(_xyz(x, ch.front_axle), radius, 0.02, segments=_WHEEL_SEGMENTS)
+    caliper = qhull_rounded_box(_xyz(x + 0.012, ch.front_axle + (radius - 0.025) * ch.axis), (0.04, 0.08, 0.05), 0.012)
     return [mirrored(union([disc, caliper]))]
 
 
@@ -283,11 +221,11 @@ def _fork(ch: _Chassis, r_thick: float, r_thin: float, upside_down: bool, split:
     lower_r, upper_r = (r_thin, r_thick) if upside_down else (r_thick, r_thin)
     legs = [cylinder_between(bottom + fx, mid + fx + 0.04 * ax, lower_r),
             cylinder_between(mid + fx - 0.04 * ax, top + fx, upper_r)]
-    parts = [mirrored(union(legs)), _cyl_x(a, 0.018, 2 * ch.fork_x + 0.05)]
+    parts = [mirrored(union(legs)), wheel_x(a, 0.018, 2 * ch.fork_x + 0.05)]
     for p in (ch.head_bottom, ch.head_upper):
         ends = [cylinder_between(p + s * fx - 0.02 * ax, p + s * fx + 0.02 * ax, upper_r + 0.014, segments=16)
                 for s in (-1, 1)]
-        parts.append(_hull(ends + [cylinder_between(p - 0.02 * ax, p + 0.02 * ax, 0.045)]))
+        parts.append(qhull(ends + [cylinder_between(p - 0.02 * ax, p + 0.02 * ax, 0.045)]))
     parts.append(cylinder_between(ch.head_bottom - 0.03 * ax, ch.head_upper + 0.01 * ax, 0.036))
     return parts
 
@@ -296,8 +234,8 @@ def _swingarm(ch: _Chassis, pivot: np.ndarray, pivot_x: float, depth: float = 0.
     """Two box-section arms from the pivot to the rear axle, the pivot spindle and the axle."""
     arm_x = ch.rear.axial + 0.04
     r = ch.rear_axle
-    arm = _hull([box(_xyz(pivot_x, pivot), (0.05, depth + 0.01, 0.08)), box(_xyz(arm_x, r), (0.04, 0.045, 0.06))])
-    return [mirrored(arm), _cyl_x(pivot, 0.03, 2 * pivot_x + 0.04), _cyl_x(r, 0.02, 2 * arm_x + 0.05)]
+    arm = qhull([box(_xyz(pivot_x, pivot), (0.05, depth + 0.01, 0.08)), box(_xyz(arm_x, r), (0.04, 0.045, 0.06))])
+    return [mirrored(arm), wheel_x(pivot, 0.03, 2 * pivot_x + 0.04), wheel_x(r, 0.02, 2 * arm_x + 0.05)]
 
 
 def _arc_fender(center: np.ndarray, r_in: float, thick: float, half_width: float, a0: float, a1: float,
@@ -328,12 +266,12 @@ def _bar(half_path: Sequence[Point], radius: float = 0.012, grip: float = 0.12) 
     direction = (end - pts[-2]) / np.linalg.norm(end - pts[-2])
     grip_part = cylinder_between(end - grip * direction, end + (radius + 0.008) * direction, radius * 1.6,
                                  segments=12)
-    return mirrored(union([_tube(pts, radius, 10), grip_part]))
+    return mirrored(union([qhull_tube(pts, radius, 10), grip_part]))
 
 
 def _mirror_stalk(base: Point, head: Point) -> Manifold:
     """A rear-view mirror on a stalk, mirrored to both sides."""
-    return mirrored(union([_capsule(base, head, 0.01, 8),
+    return mirrored(union([qhull_capsule(base, head, 0.01, 8),
                            ellipsoid(head, (0.055, 0.035, 0.02), 12)]))
 
 
@@ -415,8 +353,9 @@ def _road_chassis(rng: np.random.Generator, L: _Road) -> list[Manifold]:
         low = [(0.03, hb[1] + 0.01, hb[2] + 0.02), (0.13, pivot[1] + 0.1, hb[2] + 0.3),
                (px, pivot[1] - 0.04, pivot[2] - 0.03)]
         rail_end = (0.09, L.ys - 0.09, wb - 0.12)
-        tubes = [_tube(top, 0.016), _tube(low, 0.016), _tube([top[1], low[1]], 0.014), _tube([top[0], low[1]], 0.014),
-                 _tube([top[1], rail_end], 0.013), _tube([top[2], rail_end], 0.013)]
+        tubes = [qhull_tube(top, 0.016), qhull_tube(low, 0.016), qhull_tube([top[1], low[1]], 0.014),
+                 qhull_tube([top[0], low[1]], 0.014),
+                 qhull_tube([top[1], rail_end], 0.013), qhull_tube([top[2], rail_end], 0.013)]
         parts.append(mirrored(union(tubes)))
     else:
         spar = _blob([(0.045, hb[1] + 0.02, hb[2] + 0.02, 0.04), (0.045, ht[1] - 0.02, ht[2], 0.04),
@@ -432,34 +371,34 @@ def _road_engine(rng: np.random.Generator, L: _Road) -> list[Manifold]:
     u, ch, pivot = rng.uniform, L.ch, L.pivot
     hb, wb = ch.head_bottom, ch.wheelbase
     ze0, ze1, ye0, ye1, ew = L.engine
-    parts = [_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (ew, ye1 - ye0, ze1 - ze0), 0.04)]
+    parts = [qhull_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (ew, ye1 - ye0, ze1 - ze0), 0.04)]
     tilt = np.radians(u(18, 34))
     up = np.array([0.0, np.cos(tilt), -np.sin(tilt)])
     fwd = np.array([0.0, -np.sin(tilt), -np.cos(tilt)])
     base = np.array([0.0, ye1 - 0.03, ze0 + 0.14])
     block_len = (min(L.ys - 0.1, hb[1] - 0.02) - base[1]) / np.cos(tilt)
     finned = L.kind == "naked" and rng.random() < 0.5
-    block = _rounded_box((0, block_len / 2, 0), (0.85 * ew, block_len, 0.2), 0.03)
+    block = qhull_rounded_box((0, block_len / 2, 0), (0.85 * ew, block_len, 0.2), 0.03)
     if finned:
         block = union([block] + [box((0, block_len * f, 0), (0.85 * ew + 0.04, 0.022, 0.23))
                                  for f in np.linspace(0.2, 0.75, 5)])
     parts.append(block.rotate((-np.degrees(tilt), 0.0, 0.0)).translate(tuple(base)))
     parts.append(mirrored(ellipsoid((ew / 2, ye0 + 0.11, ze0 + 0.11), (0.03, 0.085, 0.085), 16)))
     if not finned and L.kind != "touring":
-        rad = _rounded_box((0, 0, 0), (ew * 1.05, hb[1] - ye1 + 0.06, 0.05), 0.015)
+        rad = qhull_rounded_box((0, 0, 0), (ew * 1.05, hb[1] - ye1 + 0.06, 0.05), 0.015)
         rad_c = (0.0, (ye1 + hb[1]) / 2 + 0.02, ch.front.r + u(0.14, 0.18))
         parts.append(rad.rotate((ch.rake, 0.0, 0.0)).translate(rad_c))
     if L.boxer:
         cy = ye1 - 0.06
         parts.append(mirrored(union([cylinder_between((0.1, cy, ze0 + 0.14), (0.37, cy + 0.04, ze0 + 0.1), 0.065),
-                                     _rounded_box((0.38, cy + 0.04, ze0 + 0.1), (0.07, 0.15, 0.18), 0.03)])))
+                                     qhull_rounded_box((0.38, cy + 0.04, ze0 + 0.1), (0.07, 0.15, 0.18), 0.03)])))
 
     pipes = []
     if not (L.kind == "sport" and not L.half_faired):  # headers behind a full fairing are left out
         port = base + 0.1 * up + 0.1 * fwd
         for x in (0.05 * ew / 0.3, 0.12 * ew / 0.3):
-            pipes.append(_tube([(x, port[1], port[2]), (x, ye0 + 0.07, ze0 - 0.03), (0.5 * x, ye0 - 0.01, ze0 + 0.14),
-                                (0.06, ye0 - 0.01, ze1 - 0.08)], 0.018))
+            pipes.append(qhull_tube([(x, port[1], port[2]), (x, ye0 + 0.07, ze0 - 0.03),
+                                     (0.5 * x, ye0 - 0.01, ze0 + 0.14), (0.06, ye0 - 0.01, ze1 - 0.08)], 0.018))
     collector = (0.06, ye0 - 0.01, ze1 - 0.08)
     exhaust = {"sport": str(rng.choice(["side", "under", "belly"])), "touring": "low",
                "naked": str(rng.choice(["side", "under"]))}[L.kind]
@@ -468,17 +407,18 @@ def _road_engine(rng: np.random.Generator, L: _Road) -> list[Manifold]:
         m0 = np.array([mx, pivot[1] + 0.02, pivot[2] + 0.12])
         rise = np.radians(u(10, 25))
         m1 = m0 + u(0.38, 0.5) * np.array([0.0, np.sin(rise), np.cos(rise)])
-        pipes += [_tube([collector, (mx - 0.02, pivot[1] - 0.1, pivot[2] - 0.02), m0], 0.024),
-                  cylinder_between(m0, m1, u(0.048, 0.06), segments=16), _cyl_x(m0 * [0, 1, 1], 0.02, 2 * mx)]
+        pipes += [qhull_tube([collector, (mx - 0.02, pivot[1] - 0.1, pivot[2] - 0.02), m0], 0.024),
+                  cylinder_between(m0, m1, u(0.048, 0.06), segments=16), wheel_x(m0 * [0, 1, 1], 0.02, 2 * mx)]
     elif exhaust == "under":
         m0, m1 = np.array([0.07, L.ys - 0.14, wb - 0.3]), np.array([0.07, L.ys - 0.06, wb + 0.02])
-        pipes += [_tube([collector, (0.06, pivot[1] - 0.07, pivot[2] + 0.06), m0], 0.024), _capsule(m0, m1, 0.045, 12)]
+        pipes += [qhull_tube([collector, (0.06, pivot[1] - 0.07, pivot[2] + 0.06), m0], 0.024),
+                  qhull_capsule(m0, m1, 0.045, 12)]
     elif exhaust == "belly":
-        pipes += [_rounded_box((0.0, ye0 - 0.02, (ze0 + ze1) / 2 + 0.05), (0.24, 0.1, ze1 - ze0), 0.04),
+        pipes += [qhull_rounded_box((0.0, ye0 - 0.02, (ze0 + ze1) / 2 + 0.05), (0.24, 0.1, ze1 - ze0), 0.04),
                   cylinder_between((0.1, ye0 - 0.02, ze1), (0.13, ye0 + 0.02, ze1 + 0.12), 0.03)]
     else:
         m0, m1 = np.array([mx + 0.05, 0.3, wb - 0.45]), np.array([mx + 0.05, 0.36, wb + 0.08])
-        pipes += [_tube([collector, (mx, 0.22, pivot[2] - 0.05), m0], 0.024), _capsule(m0, m1, 0.05, 14)]
+        pipes += [qhull_tube([collector, (mx, 0.22, pivot[2] - 0.05), m0], 0.024), qhull_capsule(m0, m1, 0.05, 14)]
     parts.append(mirrored(union(pipes)))
     return parts
 
@@ -506,21 +446,21 @@ def _road_body(rng: np.random.Generator, L: _Road) -> list[Manifold]:
         parts.append(_blob([(0.14, ys + 0.05, L.z_s1 + 0.02), (0.14, ys + 0.05, wb - 0.05), (0.14, ys - 0.05, L.z_s1),
                             (0.14, ys - 0.05, wb - 0.05)], 0.03))
     else:  # number-plate hanger
-        plate = _rounded_box((0, 0, 0), (0.19, 0.13, 0.02), 0.008).rotate((-20.0, 0.0, 0.0))
+        plate = qhull_rounded_box((0, 0, 0), (0.19, 0.13, 0.02), 0.008).rotate((-20.0, 0.0, 0.0))
         parts += [plate.translate((0.0, yt - 0.25, zt - 0.02)),
                   cylinder_between((0, yt - 0.08, zt - 0.08), (0, yt - 0.2, zt - 0.03), 0.012, segments=10)]
 
     fender_r = ch.front.r + 0.02
     parts.append(_arc_fender(ch.front_axle, fender_r, 0.022, ch.front.axial + 0.012, 40, 165 if touring else 150))
     brace = ch.front_axle + (fender_r + 0.012) * ch.axis
-    parts.append(_capsule(_xyz(-ch.fork_x, brace), _xyz(ch.fork_x, brace), 0.014, 8))
+    parts.append(qhull_capsule(_xyz(-ch.fork_x, brace), _xyz(ch.fork_x, brace), 0.014, 8))
     if L.kind == "sport" and rng.random() < 0.5:  # hugger over the rear tyre, braced to the arm
         arm_x = ch.rear.axial + 0.04
         parts.append(_arc_fender(ch.rear_axle, ch.rear.r + 0.015, 0.02, ch.rear.axial + 0.015, 60, 160))
         zb = wb - 0.21
         y_arm = pivot[1] + (ch.rear.r - pivot[1]) * (zb - pivot[2]) / (wb - pivot[2])
         top = ch.rear_axle + (ch.rear.r + 0.025) * np.array([0, np.sin(np.radians(125)), np.cos(np.radians(125))])
-        parts.append(mirrored(_capsule((arm_x, y_arm, zb), _xyz(ch.rear.axial, top), 0.012, 8)))
+        parts.append(mirrored(qhull_capsule((arm_x, y_arm, zb), _xyz(ch.rear.axial, top), 0.012, 8)))
     peg_y, peg_z = (pivot[1], pivot[2]) if L.kind == "sport" else (pivot[1] - 0.06, pivot[2] - 0.1)
     parts.append(_pegs(L.pivot_x - 0.02, L.pivot_x + 0.12, peg_y, peg_z))
     return parts
@@ -573,7 +513,7 @@ def _touring_front(rng: np.random.Generator, L: _Road) -> list[Manifold]:
     if L.adventure:  # beak under the headlights, running back into the fairing's chin; skid plate
         beak = [(zn - u(0.08, 0.14), chin - 0.07), (zn + 0.05, chin - 0.02), (zn + 0.16, chin)]
         parts.append(_band(beak, 0.024, 0.16))
-        parts.append(_rounded_box((0, ye0 - 0.02, (ze0 + ze1) / 2), (ew + 0.02, 0.03, ze1 - ze0 + 0.04), 0.01))
+        parts.append(qhull_rounded_box((0, ye0 - 0.02, (ze0 + ze1) / 2), (ew + 0.02, 0.03, ze1 - ze0 + 0.04), 0.01))
     elif not L.boxer:
         parts.append(_blob([(fw - 0.06, hb[1] - 0.2, hb[2] + 0.2), (0.28, ye1 + 0.04, ze0 + 0.02),
                             (0.26, ye0 + 0.05, ze0 + 0.05), (0.24, ye1 + 0.05, ze1 - 0.12),
@@ -597,15 +537,15 @@ def _touring_front(rng: np.random.Generator, L: _Road) -> list[Manifold]:
     px = ch.rear.axial + 0.05 + pw / 2
     corner = 0.015 if L.adventure else 0.05  # aluminium cases or moulded bags
     tail_w = L.tail[2]
-    parts.append(mirrored(_rounded_box((px, (p_bottom + p_top) / 2, pz), (pw, p_top - p_bottom, pl), corner)))
-    parts.append(mirrored(_tube([(tail_w - 0.02, ys - 0.12, L.z_s1), (px - pw / 2 + 0.01, p_top - 0.04,
+    parts.append(mirrored(qhull_rounded_box((px, (p_bottom + p_top) / 2, pz), (pw, p_top - p_bottom, pl), corner)))
+    parts.append(mirrored(qhull_tube([(tail_w - 0.02, ys - 0.12, L.z_s1), (px - pw / 2 + 0.01, p_top - 0.04,
                                                                       pz - pl / 2 + 0.06)], 0.014)))
     if rng.random() < 0.7:
         tb = (u(0.36, 0.44), u(0.26, 0.32), u(0.32, 0.4))
-        parts.append(_rounded_box((0.0, ys + tb[1] / 2 - 0.02, wb + 0.08), tb, corner + 0.01))
+        parts.append(qhull_rounded_box((0.0, ys + tb[1] / 2 - 0.02, wb + 0.08), tb, corner + 0.01))
         parts.append(box((0.0, ys - 0.04, wb + 0.02), (2 * tail_w - 0.04, 0.05, 0.3)))  # rack
     if rng.random() < (0.8 if L.adventure else 0.4):
-        parts.append(mirrored(_tube([(0.08, hb[1] - 0.05, hb[2] + 0.12), (0.3, 0.45, ze0 + 0.03),
+        parts.append(mirrored(qhull_tube([(0.08, hb[1] - 0.05, hb[2] + 0.12), (0.3, 0.45, ze0 + 0.03),
                                      (0.28, 0.26, ze0 + 0.14), (0.13, 0.22, ze0 + 0.24)], 0.016)))
     return parts
 
@@ -618,8 +558,9 @@ def _naked_front(rng: np.random.Generator, L: _Road) -> list[Manifold]:
     lc = np.array([0.0, hb[1] - 0.05, hb[2] - 0.1 - light_r])
     parts = [cylinder_between(lc - [0, 0, 0.02], lc + [0, 0, 0.09], light_r, segments=20),
              ellipsoid(lc + [0, 0, 0.09], (light_r, light_r, 0.06), 16),
-             mirrored(_capsule(_xyz(ch.fork_x, hb - 0.06 * ch.axis), (light_r * 0.8, lc[1], lc[2] + 0.05), 0.013, 8)),
-             _rounded_box(ht + [0, 0.04, -0.03], (0.2, 0.06, 0.12), 0.02)]  # instruments
+             mirrored(qhull_capsule(_xyz(ch.fork_x, hb - 0.06 * ch.axis), (light_r * 0.8, lc[1], lc[2] + 0.05),
+                                    0.013, 8)),
+             qhull_rounded_box(ht + [0, 0.04, -0.03], (0.2, 0.06, 0.12), 0.02)]  # instruments
     if rng.random() < 0.5:  # flyscreen
         parts.append(_blob([(0.08, lc[1] + 0.05, lc[2] - 0.02), (0.06, lc[1] + 0.2, lc[2] + 0.08)], 0.011))
     w = u(0.34, 0.4)
@@ -667,7 +608,7 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     # V-twin: crankcase, two finned cylinders in the (z, y) plane, primary covers
     zc = (front.r + 0.25 + pivot[2]) / 2
     yc = u(0.3, 0.36)
-    parts.append(_rounded_box((0, yc - 0.03, zc), (0.26, 0.24, pivot[2] - front.r - 0.2), 0.05))
+    parts.append(qhull_rounded_box((0, yc - 0.03, zc), (0.26, 0.24, pivot[2] - front.r - 0.2), 0.05))
     parts.append(mirrored(ellipsoid((0.13, yc - 0.06, zc + 0.05), (0.04, 0.11, 0.16), 16)))
     vee = np.radians(u(22.0, 30.0))
     cyl_len = u(0.32, 0.38)
@@ -678,14 +619,14 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
         parts.append(cylinder_between(c0, c1, 0.07))
         parts += [cylinder_between(c0 + t * d, c0 + (t + 0.022) * d, 0.092, segments=16)
                   for t in np.linspace(0.13, cyl_len - 0.06, 4)]
-        parts.append(_rounded_box((0, 0, 0), (0.17, 0.08, 0.17), 0.025).rotate((sign * np.degrees(vee), 0, 0))
+        parts.append(qhull_rounded_box((0, 0, 0), (0.17, 0.08, 0.17), 0.025).rotate((sign * np.degrees(vee), 0, 0))
                      .translate(tuple(c1)))
     air = np.array([0.0, yc + 0.18, zc])
     parts.append(mirrored(cylinder_between((0.08, air[1], air[2]), (0.17, air[1], air[2]), u(0.08, 0.1))))
 
     # frame: backbone, downtubes and cradle, seat rails; twin shocks
     back_end = np.array([0.0, ys - 0.1, pivot[2] + 0.02])
-    parts.append(_tube([ht - 0.02 * ch.axis + [0, 0, 0.02], (0, ys + 0.02, (ht[2] + back_end[2]) / 2), back_end],
+    parts.append(qhull_tube([ht - 0.02 * ch.axis + [0, 0, 0.02], (0, ys + 0.02, (ht[2] + back_end[2]) / 2), back_end],
                        0.03))
     down = [(0.0, hb[1] - 0.02, hb[2] + 0.02), (0.07, 0.15, front.r + 0.2), (0.1, 0.13, pivot[2] - 0.06),
             (pivot_x, pivot[1], pivot[2])]
@@ -694,17 +635,17 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     fender_r = rear.r + 0.03
     rail_end = _xyz(rear.axial + 0.03, ch.rear_axle + (fender_r + 0.012) * np.array([0, np.sin(1.2), np.cos(1.2)]))
     rail = [(0.05, back_end[1], back_end[2]), tuple(shock_top), tuple(rail_end)]
-    parts.append(mirrored(union([_tube(down, 0.022), _tube(rail, 0.02),
+    parts.append(mirrored(union([qhull_tube(down, 0.022), qhull_tube(rail, 0.02),
                                  cylinder_between(shock_bottom, shock_top, 0.024),
                                  cylinder_between(shock_bottom + 0.05 * (shock_top - shock_bottom),
                                                   shock_bottom + 0.55 * (shock_top - shock_bottom), 0.035, segments=14),
-                                 _tube([(pivot_x, pivot[1], pivot[2]), (0.1, ys - 0.1, pivot[2] + 0.05)], 0.02)])))
+                                 qhull_tube([(pivot_x, pivot[1], pivot[2]), (0.1, ys - 0.1, pivot[2] + 0.05)], 0.02)])))
 
     # teardrop tank on the backbone, low scooped seat, optional pillion and sissy bar
     t0 = ht[2] + u(0.06, 0.1)
     t_len = u(0.42, 0.55)
     y_tank = min(ht[1] + 0.02, ys + u(0.2, 0.3))
-    parts.append(_hull([ellipsoid((0, y_tank - 0.08, t0 + 0.13), (u(0.13, 0.16), 0.1, 0.14), 18),
+    parts.append(qhull([ellipsoid((0, y_tank - 0.08, t0 + 0.13), (u(0.13, 0.16), 0.1, 0.14), 18),
                         ellipsoid((0, y_tank - 0.1, t0 + t_len), (0.06, 0.06, 0.08), 14)]))
     s0 = t0 + t_len - 0.05
     parts.append(_blob([(0.1, ys + 0.02, s0), (0.17, ys + 0.0, s0 + 0.28), (0.15, ys + 0.06, s0 + 0.36),
@@ -715,9 +656,9 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
                             (0.1, ys - 0.0, wb - 0.02)], 0.025))
         if rng.random() < 0.5:
             bar_top = ys + u(0.3, 0.42)
-            parts.append(mirrored(_tube([(rear.axial + 0.03, ys + 0.0, wb - 0.1), (0.12, bar_top, wb + 0.02),
+            parts.append(mirrored(qhull_tube([(rear.axial + 0.03, ys + 0.0, wb - 0.1), (0.12, bar_top, wb + 0.02),
                                          (0.0, bar_top + 0.02, wb + 0.02)], 0.016)))
-            parts.append(_rounded_box((0, bar_top - 0.08, wb + 0.0), (0.22, 0.16, 0.05), 0.02))
+            parts.append(qhull_rounded_box((0, bar_top - 0.08, wb + 0.0), (0.22, 0.16, 0.05), 0.02))
 
     # deep fenders
     parts.append(_arc_fender(ch.rear_axle, fender_r, 0.024, rear.axial + 0.035, u(-30, -5), u(125, 140)))
@@ -727,7 +668,7 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     else:
         parts.append(_arc_fender(ch.front_axle, fr, 0.022, front.axial + 0.02, 50, 130))
     brace = ch.front_axle + (fr + 0.011) * ch.axis
-    parts.append(_capsule(_xyz(-ch.fork_x, brace), _xyz(ch.fork_x, brace), 0.014, 8))
+    parts.append(qhull_capsule(_xyz(-ch.fork_x, brace), _xyz(ch.fork_x, brace), 0.014, 8))
 
     # twin shotgun pipes per side
     z_end = wb + u(0.05, 0.2)
@@ -737,9 +678,10 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
         d = np.array([0.0, np.cos(vee), sign * np.sin(vee)])
         port = np.array([0.06, yc, zc]) + (cyl_len - 0.05) * d
         y = py + 0.075 * k
-        pipes.append(_tube([port, (0.16, y + 0.05, port[2] + 0.05), (0.2, y, port[2] + 0.2), (0.2, y, z_end - 0.35)],
+        pipes.append(qhull_tube([port, (0.16, y + 0.05, port[2] + 0.05), (0.2, y, port[2] + 0.2), (0.2, y,
+                                                                                                   z_end - 0.35)],
                            0.026))
-        pipes.append(_capsule((0.2, y, z_end - 0.4), (0.2, y + 0.01, z_end), 0.036, 12))
+        pipes.append(qhull_capsule((0.2, y, z_end - 0.4), (0.2, y + 0.01, z_end), 0.036, 12))
     parts.append(mirrored(union(pipes)))
 
     # front end: headlight, bars, forward pegs, optional screen and saddlebags
@@ -748,7 +690,7 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     parts.append(cylinder_between(lc - [0, 0, 0.02], lc + [0, 0, 0.08], light_r, segments=20))
     parts.append(ellipsoid(lc + [0, 0, 0.08], (light_r, light_r, 0.07), 16))
     mount = hb + 0.04 * ch.axis
-    parts.append(_capsule(_xyz(-ch.fork_x, mount), _xyz(ch.fork_x, mount), 0.016, 8))
+    parts.append(qhull_capsule(_xyz(-ch.fork_x, mount), _xyz(ch.fork_x, mount), 0.016, 8))
     parts.append(cylinder_between(mount, lc + [0, 0, 0.1], 0.02, segments=10))
     rise = u(0.06, 0.3)
     w = u(0.38, 0.46)
@@ -757,18 +699,18 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
                        (w - 0.08, ht[1] + rise + 0.08, ht[2] + 0.16), (w, ht[1] + rise + 0.08, ht[2] + 0.26)], 0.013))
     peg_z = front.r + u(0.18, 0.26)
     parts.append(mirrored(union([cylinder_between((0.07, 0.15, peg_z), (0.28, 0.25, peg_z), 0.016, segments=10),
-                                 _rounded_box((0.3, 0.26, peg_z), (0.12, 0.03, 0.2), 0.01)])))
+                                 qhull_rounded_box((0.3, 0.26, peg_z), (0.12, 0.03, 0.2), 0.01)])))
     if rng.random() < 0.4:
         sh = u(0.3, 0.45)
         parts.append(_blob([(0.22, lc[1] + 0.02, lc[2] + 0.1), (0.2, lc[1] + sh, lc[2] + 0.1 + 0.4 * sh),
                             (0.24, lc[1] + 0.15, lc[2] + 0.15)], 0.011))
         stay_end = (0.22, lc[1] + 0.05, lc[2] + 0.12)
-        parts.append(mirrored(_capsule(_xyz(ch.fork_x, hb + 0.02 * ch.axis), stay_end, 0.012, 8)))
+        parts.append(mirrored(qhull_capsule(_xyz(ch.fork_x, hb + 0.02 * ch.axis), stay_end, 0.012, 8)))
     if rng.random() < 0.35:
         bz, bl = wb - u(0.0, 0.06), u(0.4, 0.5)
         bw = u(0.14, 0.18)
         bx = rear.axial + 0.06 + bw / 2
-        parts.append(mirrored(_rounded_box((bx, ys - 0.1, bz), (bw, 0.3, bl), 0.06)))
+        parts.append(mirrored(qhull_rounded_box((bx, ys - 0.1, bz), (bw, 0.3, bl), 0.06)))
         parts.append(mirrored(box((bx - bw / 2 - 0.02, ys - 0.05, bz), (0.1, 0.08, 0.2))))
     return parts
 
@@ -793,8 +735,8 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
     crown = ch.front_axle + (front.r + 0.08) / ch.axis[1] * ch.axis
     fx = np.array([ch.fork_x, 0, 0])
     parts.append(mirrored(cylinder_between(ch.front_axle - 0.03 * ch.axis + fx, crown + fx, 0.024)))
-    parts.append(_cyl_x(ch.front_axle, 0.016, 2 * ch.fork_x + 0.04))
-    parts.append(_hull([cylinder_between(crown + s * fx - 0.025 * ch.axis, crown + s * fx + 0.025 * ch.axis, 0.03,
+    parts.append(wheel_x(ch.front_axle, 0.016, 2 * ch.fork_x + 0.04))
+    parts.append(qhull([cylinder_between(crown + s * fx - 0.025 * ch.axis, crown + s * fx + 0.025 * ch.axis, 0.03,
                                          segments=12) for s in (-1, 1)]))
     parts.append(cylinder_between(crown, ht + 0.05 * ch.axis, 0.03))
     parts.append(_arc_fender(ch.front_axle, front.r + 0.02, 0.022, front.axial + 0.015, u(20, 40), u(150, 170)))
@@ -805,7 +747,7 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
     fl_w = u(0.16, 0.21)
     z_f0 = front.r * u(1.2, 1.35) + 0.03
     z_f1 = wb - rear.r - u(0.25, 0.38)
-    parts.append(_rounded_box((0, y_fl - 0.05, (z_f0 + z_f1) / 2), (2 * fl_w, 0.1, z_f1 - z_f0 + 0.1), 0.03))
+    parts.append(qhull_rounded_box((0, y_fl - 0.05, (z_f0 + z_f1) / 2), (2 * fl_w, 0.1, z_f1 - z_f0 + 0.1), 0.03))
     top_y = ht[1] - u(0.06, 0.12)
     top_z = ht[2] + u(0.0, 0.06)
     sw_b, sw_t = fl_w + u(0.04, 0.08), u(0.15, 0.21)
@@ -837,16 +779,17 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
     parts.append(_blob([(0.11, ys - 0.03, z_front + 0.02), (0.14, ys - 0.03, wb - 0.2),
                         (0.11, ys - 0.03 + seat_hump, wb - 0.05), (0.09, ys - 0.04 + seat_hump, tail - 0.12),
                         (0.11, top - 0.01, z_front), (0.1, top, tail - 0.1)], 0.035))
-    parts.append(_rounded_box((0, ys - 0.14, tail + 0.02), (0.14, 0.05, 0.04), 0.012))
+    parts.append(qhull_rounded_box((0, ys - 0.14, tail + 0.02), (0.14, 0.05, 0.04), 0.012))
     # engine / swing unit and muffler beside the rear wheel
     arm_x = rear.axial + 0.04
-    parts.append(_rounded_box((0, 0.26, wb - rear.r - 0.14), (0.24, 0.22, 0.26), 0.04))
-    arm = _hull([box((arm_x, 0.25, wb - rear.r - 0.1), (0.05, 0.14, 0.1)),
+    parts.append(qhull_rounded_box((0, 0.26, wb - rear.r - 0.14), (0.24, 0.22, 0.26), 0.04))
+    arm = qhull([box((arm_x, 0.25, wb - rear.r - 0.1), (0.05, 0.14, 0.1)),
                  box((arm_x, rear.r, wb), (0.05, 0.08, 0.08))])
-    muffler = _capsule((arm_x + 0.07, rear.r - 0.02, wb - 0.32), (arm_x + 0.08, rear.r + 0.06, wb + 0.12), 0.045, 12)
+    muffler = qhull_capsule((arm_x + 0.07, rear.r - 0.02, wb - 0.32), (arm_x + 0.08, rear.r + 0.06, wb + 0.12),
+                            0.045, 12)
     bracket = cylinder_between((arm_x, rear.r, wb - 0.2), (arm_x + 0.08, rear.r + 0.02, wb - 0.2), 0.02)
     parts.append(mirrored(union([arm, muffler, bracket])))
-    parts.append(_cyl_x(ch.rear_axle, 0.02, 2 * arm_x + 0.04))
+    parts.append(wheel_x(ch.rear_axle, 0.02, 2 * arm_x + 0.04))
 
     # handlebar cowl with headlight, bars, mirrors, optional screen and top box
     cowl_w = u(0.14, 0.2)
@@ -868,9 +811,9 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
     if rng.random() < 0.45:
         tb = (u(0.3, 0.38), u(0.22, 0.28), u(0.3, 0.36))
         parts.append(box((0, ys - 0.03, tail - 0.1), (0.26, 0.04, 0.28)))
-        parts.append(_rounded_box((0, ys + tb[1] / 2 - 0.02, tail - 0.1), tb, 0.05))
+        parts.append(qhull_rounded_box((0, ys + tb[1] / 2 - 0.02, tail - 0.1), tb, 0.05))
     else:
-        parts.append(mirrored(_tube([(0.1, ys - 0.04, wb - 0.15), (0.13, ys + 0.02, wb - 0.05),
+        parts.append(mirrored(qhull_tube([(0.1, ys - 0.04, wb - 0.15), (0.13, ys + 0.02, wb - 0.05),
                                      (0.08, ys + 0.02, tail - 0.04), (0.0, ys + 0.02, tail - 0.02)], 0.014)))
     return parts
 
@@ -901,8 +844,8 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     parts += _front_discs(ch, u(0.14, 0.15) if supermoto else u(0.12, 0.135))
     parts += _fork(ch, u(0.03, 0.034), u(0.022, 0.025), upside_down=True, split=u(0.4, 0.5))
     if not supermoto and rng.random() < 0.6:  # fork guards
-        parts.append(mirrored(_rounded_box(_xyz(ch.fork_x, ch.front_axle + 0.2 * ch.axis), (0.03, 0.25, 0.05), 0.01)
-                              .translate((0.0, 0.0, -0.02))))
+        guard = qhull_rounded_box(_xyz(ch.fork_x, ch.front_axle + 0.2 * ch.axis), (0.03, 0.25, 0.05), 0.01)
+        parts.append(mirrored(guard.translate((0.0, 0.0, -0.02))))
     pivot = np.array([0.0, u(0.5, 0.56), wb - u(0.58, 0.63)])
     pivot_x = 0.12
     parts += _swingarm(ch, pivot, pivot_x)
@@ -911,13 +854,13 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     # engine: compact single with a forward-tilted cylinder, skid plate
     ze0, ze1 = front.r + u(0.12, 0.17), pivot[2] + 0.02
     ye0, ye1 = u(0.32, 0.37), pivot[1] + 0.06
-    parts.append(_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (0.24, ye1 - ye0, ze1 - ze0), 0.04))
+    parts.append(qhull_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (0.24, ye1 - ye0, ze1 - ze0), 0.04))
     tilt = u(5.0, 20.0)
     base = np.array([0.0, ye1 - 0.03, ze0 + 0.12])
     cyl_len = hb[1] - 0.05 - base[1]
-    parts.append(_rounded_box((0, cyl_len / 2, 0), (0.14, cyl_len, 0.16), 0.03).rotate((-tilt, 0, 0))
+    parts.append(qhull_rounded_box((0, cyl_len / 2, 0), (0.14, cyl_len, 0.16), 0.03).rotate((-tilt, 0, 0))
                  .translate(tuple(base)))
-    parts.append(_rounded_box((0, ye0 - 0.02, (ze0 + ze1) / 2), (0.2, 0.03, ze1 - ze0 + 0.05), 0.01))
+    parts.append(qhull_rounded_box((0, ye0 - 0.02, (ze0 + ze1) / 2), (0.2, 0.03, ze1 - ze0 + 0.05), 0.01))
 
     # frame: downtube to a cradle, spars to the pivot, subframe; mono-shock
     down = [hb + [0, 0.01, 0.03], (0.0, ye0 + 0.15, ze0 - 0.02), (0.06, ye0 - 0.02, ze0 + 0.04),
@@ -925,8 +868,8 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     spar = [(0.03, ht[1] - 0.03, ht[2] + 0.03), (0.09, ys - 0.12, pivot[2] - 0.15),
             (pivot_x, pivot[1] + 0.05, pivot[2])]
     sub = [(0.09, ys - 0.12, pivot[2] - 0.15), (0.08, ys - 0.08, wb - 0.1)]
-    parts.append(mirrored(union([_tube(down, 0.02), _tube(spar, 0.022), _tube(sub, 0.015),
-                                 _tube([(pivot_x, pivot[1] + 0.05, pivot[2]), sub[1]], 0.013)])))
+    parts.append(mirrored(union([qhull_tube(down, 0.02), qhull_tube(spar, 0.022), qhull_tube(sub, 0.015),
+                                 qhull_tube([(pivot_x, pivot[1] + 0.05, pivot[2]), sub[1]], 0.013)])))
     parts.append(cylinder_between((0, pivot[1] - 0.02, pivot[2] + 0.16), (0, ys - 0.1, pivot[2] - 0.04), 0.025))
     parts.append(cylinder_between((0, pivot[1] + 0.05, pivot[2] + 0.13), (0, ys - 0.2, pivot[2] + 0.0), 0.04,
                                   segments=14))
@@ -954,7 +897,7 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
                        0.024, 2 * ch.fork_x - 0.02))
 
     # number plate (with or without a headlight), bars with a crossbar pad, pegs, high pipes
-    plate = _rounded_box((0, 0, 0), (u(0.2, 0.25), u(0.22, 0.28), 0.03), 0.02).rotate((ch.rake, 0, 0))
+    plate = qhull_rounded_box((0, 0, 0), (u(0.2, 0.25), u(0.22, 0.28), 0.03), 0.02).rotate((ch.rake, 0, 0))
     ahead = np.array([0.0, np.sin(np.radians(ch.rake)), -np.cos(np.radians(ch.rake))])
     pc = ch.head_bottom + 0.07 * ch.axis + 0.06 * ahead
     parts.append(plate.translate(tuple(pc)))
@@ -962,14 +905,14 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     enduro = rng.random() < 0.5  # road-legal: headlight, tail light, mirrors
     if enduro:
         parts.append(ellipsoid(pc + 0.015 * ahead, (0.06, 0.045, 0.03), 12))
-        parts.append(_rounded_box((0, tail[1] - 0.03, tail[0] - 0.06), (0.1, 0.05, 0.06), 0.015))
+        parts.append(qhull_rounded_box((0, tail[1] - 0.03, tail[0] - 0.06), (0.1, 0.05, 0.06), 0.015))
     rise = u(0.06, 0.11)
     w = u(0.38, 0.42)
     parts.append(mirrored(cylinder_between(ht + [0.04, 0, 0], ht + [0.04, rise, 0.0], 0.016, segments=10)))
     parts.append(_bar([(0.0, ht[1] + rise, ht[2]), (0.16, ht[1] + rise + 0.02, ht[2] + 0.01),
                        (w, ht[1] + rise + 0.05, ht[2] + 0.05)], 0.013))
     pad = np.array([0.12, ht[1] + rise + 0.07, ht[2] + 0.01])  # crossbar pad
-    parts.append(_capsule(pad * [-1, 1, 1], pad, 0.022, 10))
+    parts.append(qhull_capsule(pad * [-1, 1, 1], pad, 0.022, 10))
     parts.append(mirrored(cylinder_between((0.1, ht[1] + rise + 0.01, ht[2] + 0.01),
                                            (0.1, ht[1] + rise + 0.07, ht[2] + 0.01), 0.01, segments=8)))
     if enduro:
@@ -979,102 +922,11 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     port = base + 0.09 * np.array([0, np.cos(np.radians(tilt)), -np.sin(np.radians(tilt))]) + [0, -0.01, -0.08]
     m0 = np.array([0.15, pivot[1] + 0.1, pivot[2] + 0.12])
     m1 = np.array([0.15, ys - 0.08, wb - 0.02])
-    pipe = [_tube([_xyz(0.04, port), _xyz(0.11, port + [0, -0.08, -0.04]), (0.14, ye1 - 0.02, ze0 + 0.05),
+    pipe = [qhull_tube([_xyz(0.04, port), _xyz(0.11, port + [0, -0.08, -0.04]), (0.14, ye1 - 0.02, ze0 + 0.05),
                    (0.15, pivot[1] + 0.05, pivot[2] - 0.05), m0], 0.022),
-            _capsule(m0, m1, 0.045, 12)]
+            qhull_capsule(m0, m1, 0.045, 12)]
     parts.append(mirrored(union(pipe)))
     return parts
-
-
-def _sliver_mask(vertices: np.ndarray, faces: np.ndarray, diag: float) -> np.ndarray:
-    """(m,) bool: triangles with an area below 1e-12 diag**2 or a height below 1e-8 diag."""
-    tri = vertices[faces]
-    area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
-    longest = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2).max(axis=1)
-    return (area <= 1e-12 * diag**2) | (2 * area <= 1e-8 * diag * longest)
-
-
-def _is_clean(mesh: trimesh.Trimesh) -> bool:
-    """No degenerate triangle, by trimesh's test and by area, at the scale of the canonical frame."""
-    diag = float(np.linalg.norm(mesh.extents))
-    return bool(mesh.nondegenerate_faces(height=1e-8 * diag).all() and (mesh.area_faces > 1e-12 * diag**2).all())
-
-
-def _clean_slivers(mesh: trimesh.Trimesh) -> trimesh.Trimesh:
-    """``mesh`` without degenerate triangles, still closed and oriented.
-
-    Booleans (and edge splitting after them) leave a few slivers where two surfaces nearly touch:
-    needles, with an edge of a few nanometres, whose edge is collapsed (where the two ends share
-    exactly the two apexes, so the mesh stays manifold), and caps, with the apex on the longest
-    edge, which is flipped with the neighbouring triangle. The surface moves by a sliver's height
-    at most.
-    """
-    if _is_clean(mesh):
-        return mesh
-    v, faces = mesh.vertices, mesh.faces.copy()
-    diag = float(np.linalg.norm(mesh.extents))
-    alive = np.ones(len(faces), bool)
-    for _ in range(8):
-        bad = np.flatnonzero(alive & _sliver_mask(v, faces, diag))
-        if not len(bad):
-            break
-        live = np.flatnonzero(alive)
-        edge_face = {(int(faces[f, i]), int(faces[f, (i + 1) % 3])): int(f) for f in live for i in range(3)}
-        neighbours: dict[int, set[int]] = {}
-        for (p, q) in edge_face:
-            neighbours.setdefault(p, set()).add(q)
-            neighbours.setdefault(q, set()).add(p)
-        touched: set[int] = set()
-        for f in bad:
-            tri = [int(x) for x in faces[f]]
-            if touched.intersection(tri):
-                continue  # its neighbourhood changed in this pass: look again in the next one
-            lengths = [np.linalg.norm(v[tri[(i + 1) % 3]] - v[tri[i]]) for i in range(3)]
-            k = int(np.argmin(lengths))
-            if lengths[k] < 1e-6 * diag:  # needle: collapse its short edge (a, b)
-                a, b, c = (tri[(k + j) % 3] for j in range(3))
-                g = edge_face.get((b, a))
-                d = None if g is None else next(int(x) for x in faces[g] if x not in (a, b))
-                if d is None or neighbours[a] & neighbours[b] != {c, d}:
-                    continue
-                alive[[f, g]] = False
-                for h in np.flatnonzero(alive & (faces == b).any(axis=1)):
-                    faces[h][faces[h] == b] = a
-                touched.update(neighbours[a] | neighbours[b] | {a, b})
-                continue
-            k = int(np.argmax(lengths))  # cap: flip its longest edge (a, b) with the neighbour
-            a, b, c = (tri[(k + j) % 3] for j in range(3))
-            g = edge_face.get((b, a))
-            if g is None:
-                continue
-            d = next(int(x) for x in faces[g] if x not in (a, b))
-            new = np.array([[a, d, c], [d, b, c]])
-            if d in neighbours[c] or _sliver_mask(v, new, diag).any():
-                continue
-            faces[f], faces[g] = new
-            touched.update((a, b, c, d))
-    out = trimesh.Trimesh(v, faces[alive], process=False)
-    out.remove_unreferenced_vertices()
-    return out
-
-
-def _solid(parts: list[Manifold]) -> trimesh.Trimesh:
-    """The union of ``parts`` as one mesh, cleaned of what the booleans leave behind.
-
-    Bodywork hulls, frame tubes and engine blocks can close off small pockets of air; each
-    would be an inward-facing shell that no camera ever sees, so it is dropped, as are specks.
-    Simplifying at a ``_SLIVER`` tolerance collapses most degenerate slivers where surfaces nearly
-    touch; ``_clean_slivers`` removes the rest.
-    """
-    whole = union(parts)
-    for tol in _SLIVER:
-        shells = whole.simplify(tol).decompose()
-        biggest = max(s.volume() for s in shells)
-        shells = [s for s in shells if s.volume() > _SPECK * biggest]
-        mesh = _clean_slivers(to_trimesh(Manifold.compose(shells) if len(shells) > 1 else shells[0]))
-        if _is_clean(mesh):
-            break
-    return mesh
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
@@ -1089,4 +941,4 @@ def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
         parts = _dirt(rng)
     else:
         raise ValueError(f"unknown motorbike variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return _solid(parts)
+    return sliver_free_mesh(parts)

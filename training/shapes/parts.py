@@ -7,11 +7,17 @@ is closed. Coordinates follow the canonical frame of DESIGN section 2: +Y up, th
 and scales at the end.
 
 Symmetry: build one side at x >= 0 and call ``mirrored`` (union with its mirror image), or build
-parts centred on X = 0. Boolean union of mirror-symmetric inputs is mirror-symmetric as a surface.
+parts centred on X = 0 (``with_mirrors`` lists both for one union). Boolean union of
+mirror-symmetric inputs is mirror-symmetric as a surface.
+
+Hulls: ``hull``, ``rounded_box``, ``capsule_between`` and ``tube_path`` use manifold3d's
+``batch_hull``; the ``qhull_*`` variants use Qhull (see the note above them). Turning the final
+solid into a mesh is ``training.shapes.mesh_tools``.
 """
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from functools import cache
 
 import manifold3d as m3d
 import numpy as np
@@ -22,6 +28,10 @@ CrossSection = m3d.CrossSection
 
 #: default number of segments around a circle; keeps a model at a few thousand vertices
 SEGMENTS = 20
+
+#: segments around a road wheel (``tyre_x``, ``arch_pocket``); a multiple of 4 so a vertex
+#: points straight down
+WHEEL_SEGMENTS = 32
 
 
 def box(center: Sequence[float], size: Sequence[float]) -> Manifold:
@@ -158,6 +168,204 @@ def union(parts: Iterable[Manifold]) -> Manifold:
 def mirrored(part: Manifold) -> Manifold:
     """``part`` together with its mirror image across X = 0."""
     return union([part, part.mirror((1.0, 0.0, 0.0))])
+
+
+def with_mirrors(side: list[Manifold], centre: Sequence[Manifold] = ()) -> list[Manifold]:
+    """The parts of a model, for one ``union``: ``side`` (built at x > 0), their mirror images
+    across X = 0, then ``centre`` (parts already centred on X = 0), in that order."""
+    return side + [p.mirror((1.0, 0.0, 0.0)) for p in side] + list(centre)
+
+
+# --------------------------------------------------------------------------- prisms and wheels
+# (the cars' and buses' body tools)
+
+def section(points: Sequence[Sequence[float]]) -> CrossSection:
+    """A simple polygon (n, 2), either orientation, as a CrossSection."""
+    return CrossSection([np.asarray(points, float).tolist()], m3d.FillRule.EvenOdd)
+
+
+def rounded_outline(corners: Sequence[Sequence[float]], radii: Sequence[float], segments: int = 16) -> CrossSection:
+    """Convex outline: the hull of circles of ``radii`` (n,) centred on ``corners`` (n, 2)."""
+    circles = [CrossSection.circle(float(r), segments).translate((float(c[0]), float(c[1])))
+               for c, r in zip(corners, radii, strict=True)]
+    return CrossSection.batch_hull(circles)
+
+
+def prism_x(cs: CrossSection, x0: float, x1: float) -> Manifold:
+    """``cs`` drawn in the side-view (z, y) plane, extruded over x in [x0, x1]."""
+    # extrude along +z', then turn -90 deg about Y: (x', y', z') -> (-z', y', x'), a rotation
+    return Manifold.extrude(cs, float(x1 - x0)).rotate((0.0, -90.0, 0.0)).translate((float(x1), 0.0, 0.0))
+
+
+def prism_y(cs: CrossSection, y0: float, y1: float) -> Manifold:
+    """``cs`` drawn in the plan (x, z) plane, extruded over y in [y0, y1]."""
+    # turn +90 deg about X: (x', y', z') -> (x', -z', y')
+    return Manifold.extrude(cs, float(y1 - y0)).rotate((90.0, 0.0, 0.0)).translate((0.0, float(y1), 0.0))
+
+
+def prism_z(cs: CrossSection, z0: float, z1: float) -> Manifold:
+    """``cs`` drawn in the front-view (x, y) plane, extruded over z in [z0, z1]."""
+    return Manifold.extrude(cs, float(z1 - z0)).translate((0.0, 0.0, float(z0)))
+
+
+def recess(solid: Manifold, region: Manifold, depth: float, directions: Sequence[Sequence[float]]) -> Manifold:
+    """Sink the faces of ``solid`` that look along any of ``directions`` (3,) by ``depth``, inside
+    ``region``: windows, lights and panels that read as edges in a shaded render.
+
+    A point is cut when moving it by ``depth`` along one of the directions leaves the solid. The
+    cutter is ``region`` minus the solid's inward-shifted copies, so it reaches past the surface
+    (a cutter flush with the surface would leave a zero-thickness membrane and a void).
+
+    Parameters
+    ----------
+    solid, region : manifold3d.Manifold
+    depth : float
+    directions : (k, 3) float
+        Unit vectors pointing out of the faces to sink (k >= 1).
+
+    Returns
+    -------
+    solid : manifold3d.Manifold
+    """
+    cores = [solid.translate(tuple(-float(depth) * np.asarray(d, float))) for d in directions]
+    core = cores[0] if len(cores) == 1 else Manifold.batch_boolean(cores, m3d.OpType.Intersect)
+    return solid - (region - core)
+
+
+def tyre_x(center: Sequence[float], radius: float, width: float, outward: float, rim: float = 0.65,
+           spokes: int = 5, dish: float | None = None, segments: int = WHEEL_SEGMENTS) -> Manifold:
+    """A road wheel with axis X: a tyre with rounded shoulders, the rim face on the ``outward``
+    side (+1 or -1 along X) sunk by ``dish`` with a hub and ``spokes`` (0: a plain disc).
+
+    Its lowest point is exactly ``center[1] - radius``: with ``segments`` a multiple of 4 a
+    vertex points straight down, so the tyre stands on the ground plane.
+
+    Parameters
+    ----------
+    center : (3,) float
+    radius, width : float
+        Outer radius; width along X.
+    outward : float
+        +1 or -1: the side of the rim face.
+    rim : float
+        Rim radius as a fraction of ``radius``.
+    spokes : int
+    dish : float, optional
+        Depth of the rim face below the tyre wall; default 0.22 ``width``.
+    segments : int
+
+    Returns
+    -------
+    wheel : manifold3d.Manifold
+    """
+    c = np.asarray(center, float)
+    shoulder = min(0.3 * width, 0.22 * radius)
+    half = width / 2 - shoulder
+    tori = [torus_x(c + [s * half, 0, 0], radius - shoulder, shoulder, segments, 6) for s in (-1, 1)]
+    wheel = hull(tori)
+    dish = 0.22 * width if dish is None else dish
+    face = c[0] + outward * width / 2
+    inner = face - outward * dish
+    rim_r = rim * radius
+    wheel = wheel - cylinder_between([inner, c[1], c[2]], [face + outward * 0.1 * width, c[1], c[2]], rim_r,
+                                     segments=segments)
+    hub_out = inner + outward * 0.7 * dish
+    parts = [wheel, cylinder_between([inner - outward * 0.01, c[1], c[2]], [hub_out, c[1], c[2]],
+                                     0.24 * rim_r, segments=12)]
+    if spokes:
+        t = max(0.2 * rim_r, 0.04)  # >= 0.8 % of a car's size: survives voxelisation
+        lo, hi = sorted((inner - outward * 0.01 * width, inner + outward * 0.5 * dish))
+        for k in range(spokes):
+            spoke = box([(lo + hi) / 2, 0, 0.6 * rim_r], [hi - lo, t, 0.82 * rim_r])
+            parts.append(spoke.rotate((360.0 * k / spokes, 0.0, 0.0)).translate((0.0, c[1], c[2])))
+    return union(parts)
+
+
+def arch_pocket(x_in: float, x_out: float, y: float, z: float, radius: float) -> Manifold:
+    """Wheel-well pocket on the +X flank: a cylinder of ``radius`` over x in [x_in, x_out]."""
+    return cylinder_between([x_in, y, z], [x_out, y, z], radius, segments=WHEEL_SEGMENTS)
+
+
+# ------------------------------------------------------------------ convex hulls by Qhull
+# ``hull``, ``rounded_box`` and ``capsule_between`` above use manifold3d's ``batch_hull``, which
+# now and then drops a whole corner sphere or leaves zero-area faces on the many coplanar points
+# of such hulls (about one rounded box in a hundred), breaking the mirror symmetry. They are kept
+# as they are because the families built on them must not change; new code should prefer the
+# Qhull versions below.
+
+@cache
+def _unit_sphere(segments: int) -> np.ndarray:
+    """Vertices of manifold3d's unit sphere: (n, 3) float64, mirror-symmetric across X = 0."""
+    return np.asarray(Manifold.sphere(1.0, segments).to_mesh64().vert_properties)[:, :3].copy()
+
+
+def qhull_points(points: np.ndarray) -> Manifold:
+    """Convex hull of ``points`` by Qhull, as a closed, outward-oriented solid.
+
+    Parameters
+    ----------
+    points : (n, 3) float64
+
+    Returns
+    -------
+    solid : manifold3d.Manifold
+        Qhull's triangulated hull (option ``Qt``), only the points on it as vertices.
+    """
+    from scipy.spatial import ConvexHull
+
+    pts = np.asarray(points, dtype=np.float64)
+    ch = ConvexHull(pts, qhull_options="Qt")
+    used, tris = np.unique(ch.simplices, return_inverse=True)
+    tris = tris.reshape(-1, 3)
+    v = pts[used]
+    normal = np.cross(v[tris[:, 1]] - v[tris[:, 0]], v[tris[:, 2]] - v[tris[:, 0]])
+    flip = np.einsum("ij,ij->i", normal, ch.equations[:, :3]) < 0
+    tris[flip] = tris[flip][:, ::-1]
+    return Manifold(m3d.Mesh64(vert_properties=np.ascontiguousarray(v),
+                               tri_verts=np.ascontiguousarray(tris, dtype=np.uint64)))
+
+
+def qhull(parts: Sequence[Manifold]) -> Manifold:
+    """Convex hull (by Qhull) of the vertices of all ``parts``."""
+    return qhull_points(np.vstack([np.asarray(p.to_mesh64().vert_properties)[:, :3] for p in parts]))
+
+
+def sphere_cloud(centers: Sequence[Sequence[float]], radii: Sequence[float], segments: int) -> np.ndarray:
+    """Vertices of manifold3d spheres of ``segments``, one per centre.
+
+    Parameters
+    ----------
+    centers : (k, 3) float
+    radii : (k,) float
+    segments : int
+
+    Returns
+    -------
+    points : (k * n, 3) float64
+        The points to hull into a rounded body, sphere after sphere.
+    """
+    unit = _unit_sphere(segments)
+    return np.vstack([np.asarray(c, float) + r * unit for c, r in zip(centers, radii, strict=True)])
+
+
+def qhull_rounded_box(center: Sequence[float], size: Sequence[float], radius: float,
+                      segments: int = 8) -> Manifold:
+    """Box of ``size`` (3,) centred on ``center`` (3,) with edges rounded to ``radius`` (Qhull)."""
+    size = np.asarray(size, float)
+    r = float(min(radius, 0.49 * size.min()))
+    corners = np.asarray(center, float) + (size / 2 - r) * np.array(
+        [[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)], float)
+    return qhull_points(sphere_cloud(corners, [r] * 8, segments))
+
+
+def qhull_capsule(p0: Sequence[float], p1: Sequence[float], radius: float, segments: int = 12) -> Manifold:
+    """Rod with rounded ends from ``p0`` to ``p1`` (3,): the Qhull hull of two spheres."""
+    return qhull_points(sphere_cloud([p0, p1], [radius, radius], segments))
+
+
+def qhull_tube(points: Sequence[Sequence[float]], radius: float, segments: int = 12) -> Manifold:
+    """A bent rod through ``points`` (n, 3): union of ``qhull_capsule`` between consecutive points."""
+    return union([qhull_capsule(points[i], points[i + 1], radius, segments) for i in range(len(points) - 1)])
 
 
 def to_trimesh(solid: Manifold) -> trimesh.Trimesh:

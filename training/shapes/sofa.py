@@ -16,7 +16,7 @@ import manifold3d as m3d
 import numpy as np
 import trimesh
 
-from .diningtable import finish
+from .mesh_tools import refined_mesh
 from .parts import (
     CrossSection,
     Manifold,
@@ -29,6 +29,7 @@ from .parts import (
     rounded_box,
     tube_path,
     union,
+    with_mirrors,
 )
 
 VARIANTS: tuple[str, ...] = ("two_seat", "three_seat", "sectional", "armless", "chaise_longue", "loveseat")
@@ -54,10 +55,6 @@ class Frame:
     arm: str          # an ARMS style or "none"
     arm_w: float
     arm_h: float
-
-
-def _sym(side: list[Manifold], centre: list[Manifold] = ()) -> list[Manifold]:
-    return side + [p.mirror((1.0, 0.0, 0.0)) for p in side] + list(centre)
 
 
 def _cushion(x0: float, x1: float, y0: float, y1: float, z0: float, z1: float, radius: float) -> Manifold:
@@ -248,7 +245,7 @@ def _sofa(rng: np.random.Generator, n: int, cw: float, arm: str | None = None,
     inset = 0.06 if fr.legs != "sled" else 0.1
     xs = [half_w - inset] + ([0.0] if n >= 3 and fr.legs != "sled" else [])
     s, c = _legs(rng, fr, [(x, z) for x in xs for z in (-d / 2 + inset, d / 2 - inset)])
-    return union(_sym(parts_side + s, parts_centre + c))
+    return union(with_mirrors(parts_side + s, parts_centre + c))
 
 
 def make_two_seat(rng: np.random.Generator) -> Manifold:
@@ -300,7 +297,7 @@ def make_sectional(rng: np.random.Generator) -> Manifold:
     s, c = _legs(rng, fr, [(x, z) for x in xs for z in (zf + 0.06, d / 2 - 0.06)])
     side += s
     centre += c
-    return union(_sym(side, centre))
+    return union(with_mirrors(side, centre))
 
 
 def make_chaise_longue(rng: np.random.Generator) -> Manifold:
@@ -343,7 +340,7 @@ def make_chaise_longue(rng: np.random.Generator) -> Manifold:
     if length > 1.7 and fr.legs != "sled":
         spots.append((front_x, 0.0))
     s, c = _legs(rng, fr, spots)
-    return union(_sym(side + s, parts + c))
+    return union(with_mirrors(side + s, parts + c))
 
 
 _MAKERS = {"two_seat": make_two_seat, "three_seat": make_three_seat, "sectional": make_sectional,
@@ -354,4 +351,4 @@ def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One sofa of ``variant`` (see VARIANTS), in metres, +Y up, seats along X, front towards -Z."""
     if variant not in _MAKERS:
         raise ValueError(f"unknown sofa variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return finish(_MAKERS[variant](rng), MIN_VERTICES)
+    return refined_mesh(_MAKERS[variant](rng), MIN_VERTICES)
