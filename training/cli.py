@@ -152,6 +152,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
 
+    from training.learn_cli import add_commands
+
+    add_commands(sub)
     from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
 
     add_service_commands(sub)

@@ -1,0 +1,79 @@
+import pytest
+
+torch = pytest.importorskip("torch")
+
+from training.nets import (  # noqa: E402
+    LATENT_SIZE,
+    LatentStandardizer,
+    build_cae,
+    build_classifier,
+    build_classifier_loss,
+    build_regressor,
+)
+
+
+def test_encoder_follows_the_papers_sizes():
+    cae = build_cae()
+    x = torch.zeros((2, 1, 220, 220))
+    sizes = []
+    for layer in cae.encoder.features:
+        x = layer(x)
+        if isinstance(layer, torch.nn.Conv2d):
+            sizes.append(tuple(x.shape[1:]))
+    assert sizes == [(8, 72, 72), (16, 24, 24), (32, 8, 8)]
+    assert [m.kernel_size for m in cae.encoder.features if isinstance(m, torch.nn.Conv2d)] == [(5, 5), (3, 3), (3, 3)]
+    assert cae.encoder(torch.zeros((3, 1, 220, 220))).shape == (3, LATENT_SIZE) == (3, 2048)
+
+
+def test_decoder_returns_to_220_in_tanh_range():
+    cae = build_cae()
+    z = torch.rand((2, 2048)) * 5
+    sizes = []
+    x = z.reshape(2, 32, 8, 8)
+    for layer in cae.decoder.layers:
+        x = layer(x)
+        if isinstance(layer, torch.nn.ConvTranspose2d):
+            sizes.append(tuple(x.shape[1:]))
+    assert sizes == [(16, 24, 24), (8, 72, 72), (1, 220, 220)]
+    out = cae.decoder(z)
+    assert out.shape == (2, 1, 220, 220) and out.abs().max() <= 1
+    assert cae(torch.zeros((1, 1, 220, 220))).shape == (1, 1, 220, 220)
+
+
+def test_heads_shapes_and_hidden_sizes():
+    z = torch.rand((4, 2048))
+    cls, reg = build_classifier(7), build_regressor(7)
+    assert cls(z).shape == (4, 7) and reg(z).shape == (4, 96 + 7)
+    assert cls.layers[0].out_features == 1050 and reg.layers[0].out_features == 1500
+    with pytest.raises(ValueError):
+        build_classifier(1)
+
+
+def test_soft_margin_loss_takes_the_integer_label():
+    logits = torch.randn((5, 4))
+    label = torch.tensor([0, 3, 1, 1, 2])
+    loss = build_classifier_loss()(logits, label)
+    target = torch.nn.functional.one_hot(label, 4).float()
+    manual = -(target * torch.nn.functional.logsigmoid(logits)
+               + (1 - target) * torch.nn.functional.logsigmoid(-logits)).mean()
+    torch.testing.assert_close(loss, manual)
+    ce = build_classifier_loss("cross_entropy")(logits, label)
+    torch.testing.assert_close(ce, torch.nn.functional.cross_entropy(logits, label))
+    with pytest.raises(ValueError):
+        build_classifier_loss("hinge")
+
+
+def test_latent_norm_option_standardises_inside_the_head():
+    z = torch.rand((50, 2048)) * 20
+    z[:, 0] = 3.0  # a feature that never varies
+    norm = LatentStandardizer()
+    torch.testing.assert_close(norm(z), z)  # the identity until fitted
+    norm.fit(z)
+    out = norm(z)
+    torch.testing.assert_close(out[:, 1:].mean(0), torch.zeros(2047), atol=1e-5, rtol=0)
+    torch.testing.assert_close(out[:, 1:].std(0), torch.ones(2047), atol=1e-4, rtol=0)
+    assert torch.isfinite(norm(torch.full((1, 2048), 100.0))).all()
+    cls = build_classifier(4, latent_norm=True)
+    assert {"norm.mean", "norm.std"} <= set(cls.state_dict())
+    assert build_regressor(4, latent_norm=True)(z).shape == (50, 100)
+    assert "norm.mean" not in build_classifier(4).state_dict()

@@ -1,0 +1,81 @@
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("torch")  # the tiny bundle is trained here first
+
+import learning_support as S  # noqa: E402
+
+from training.evaluate import (  # noqa: E402
+    PAPER_TABLE1,
+    EvalSettings,
+    EvaluationError,
+    evaluate_bundle,
+    pick_rows,
+    write_report,
+)
+
+
+@pytest.fixture(scope="module")
+def evaluation():
+    return evaluate_bundle(S.tiny_bundle(), settings=EvalSettings(n_points=2000), progress=False)
+
+
+def test_metrics_follow_design_section_6(evaluation):
+    m = evaluation.metrics
+    assert m["n_test"] == m["n_geometry"] == 12  # 30 % of 40
+    for key in ("accuracy", "precision", "recall", "iou"):
+        assert 0 <= m[key] <= 1
+    assert m["cae_mse_source"] == "decoder.onnx" and m["cae_mse"] > 0 and m["kappa_mse"] > 0
+    assert m["dist3d"] > 0 and set(m["baselines"]) == {"template", "template_ffd"}
+    s = evaluation.samples
+    assert np.isfinite(s["dist3d_full"]).all() and s["predicted"].dtype == np.int64
+    assert m["accuracy"] == pytest.approx(np.mean(s["predicted"] == s["index"]))
+    assert m["iou"] == pytest.approx(np.mean(s["iou_full"]))
+    # the bundle's manifest carries the export's evaluation (same samples, same seeds)
+    shipped = json.loads((S.tiny_bundle() / "manifest.json").read_text())["metrics"]
+    assert shipped["accuracy"] == m["accuracy"] and shipped["iou"] == pytest.approx(m["iou"])
+
+
+def test_geometry_limit_measures_a_subset_but_classifies_all():
+    m = evaluate_bundle(S.tiny_bundle(), settings=EvalSettings(n_points=500, geometry_limit=3), progress=False).metrics
+    assert m["n_geometry"] == 3 and m["n_test"] == 12
+
+
+def test_two_workers_give_the_same_numbers(evaluation):
+    settings = EvalSettings(n_points=2000, workers=2)
+    other = evaluate_bundle(S.tiny_bundle(), settings=settings, progress=False)
+    np.testing.assert_allclose(other.samples["dist3d_full"], evaluation.samples["dist3d_full"], rtol=1e-12)
+
+
+def test_report_files(evaluation, tmp_path):
+    paths = write_report(evaluation, tmp_path, figure_rows=3)
+    assert json.loads(paths["metrics"].read_text())["accuracy"] == evaluation.metrics["accuracy"]
+    text = paths["report"].read_text()
+    assert "## Table 1" in text and "car (paper)" in text and "92.13" in text and "template + FFD" in text
+    assert "![qualitative results](figure.png)" in text and "![training curves](curves.png)" in text
+    assert paths["figure"].stat().st_size > 20_000 and paths["curves"].stat().st_size > 10_000
+    assert len(paths["per_sample"].read_text().splitlines()) == 13
+    assert set(PAPER_TABLE1) >= {"car", "bicycle", "motorbike", "aeroplane", "bus", "chair", "diningtable", "sofa"}
+
+
+def test_report_compares_other_bundles(evaluation, tmp_path):
+    paths = write_report(evaluation, tmp_path, figure_rows=1, compare=[S.tiny_bundle()])
+    text = paths["report"].read_text()
+    assert "## Options compared" in text and text.count("| 0.0.1-test | fast, epochs 3/12/12") == 2
+
+
+def test_figure_rows_include_failures():
+    s = {"measured": np.ones(6, bool), "dist3d_full": np.array([0.1, 0.2, 0.3, 0.05, 0.4, 0.15]),
+         "predicted": np.array([0, 1, 1, 0, 0, 0]), "index": np.array([0, 1, 0, 0, 0, 0])}
+    order, failed = pick_rows(s, 3)
+    assert len(order) == 3 and order[failed].tolist() == [2]  # the misclassified one, flagged
+    assert set(order[~failed]) <= {0, 1, 3, 4, 5}
+    order, failed = pick_rows({**s, "predicted": s["index"]}, 3)
+    assert order[failed].tolist() == [4]  # no misclassification: the worst reconstruction
+
+
+def test_missing_data_is_named(tmp_path):
+    with pytest.raises(EvaluationError, match="no data set"):
+        evaluate_bundle(S.tiny_bundle(), tmp_path, progress=False)

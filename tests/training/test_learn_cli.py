@@ -1,0 +1,67 @@
+import json
+
+import pytest
+
+pytest.importorskip("torch")
+
+import learning_support as S  # noqa: E402
+
+from training import learn_cli  # noqa: E402
+from training.cli import build_parser, main  # noqa: E402
+
+TINY_TRAINING = ["--cae-epochs", "2", "--classifier-epochs", "4", "--regressor-epochs", "4", "--cae-batch-size", "8",
+                 "--head-batch-size", "8", "--threads", "1", "--no-progress"]
+
+
+def test_names_match_the_training_side():
+    from training.nets.classifier import LOSSES
+    from training.train import PRESETS
+
+    assert tuple(PRESETS) == learn_cli.PRESET_NAMES == tuple(learn_cli.BUILD_PRESETS)
+    assert LOSSES == learn_cli.CLASSIFIER_LOSSES
+
+
+def test_commands_are_registered():
+    parser = build_parser()
+    args = parser.parse_args(["build", "car", "--preset", "fast"])
+    assert args.func is learn_cli.cmd_build and args.category == "car"
+    assert parser.parse_args(["evaluate", "b"]).func is learn_cli.cmd_evaluate
+    assert parser.parse_args(["export", "r"]).func is learn_cli.cmd_export
+    assert parser.parse_args(["train", "--data", "d", "--out", "o"]).func is learn_cli.cmd_train
+
+
+def test_train_export_evaluate_commands(tmp_path, capsys):
+    run, models, report = tmp_path / "run", tmp_path / "models", tmp_path / "report"
+    assert main(["train", "--data", str(S.tiny_data()), "--out", str(run), "--preset", "fast", *TINY_TRAINING]) == 0
+    assert "train: cae 2 epochs" in capsys.readouterr().out
+    assert main(["export", str(run), "--out", str(models), "--version", "v1", "--no-progress"]) == 0
+    bundle = models / S.CATEGORY / "v1"
+    assert (bundle / "manifest.json").is_file()
+    assert main(["evaluate", str(bundle), "--report", str(report), "--geometry-limit", "3", "--no-progress"]) == 0
+    out = capsys.readouterr().out
+    assert "evaluate: accuracy" in out and (report / "report.md").is_file() and (report / "figure.png").is_file()
+    assert json.loads((report / "metrics.json").read_text())["n_geometry"] == 3
+
+
+def test_build_runs_the_whole_pipeline(tmp_path, capsys):
+    meshes = S.write_meshes(tmp_path / "meshes")
+    out = tmp_path / "work"
+    argv = ["build", "car", "--meshes", str(meshes), "--preset", "fast", "--out", str(out), "--count", "30",
+            "--workers", "1", "--figure-rows", "2", "--version", "b1", *TINY_TRAINING]
+    assert main(argv) == 0
+    names = ["graph", "data", "train", "export", "evaluate", "build"]
+    steps = [line.split(":")[0] for line in capsys.readouterr().out.splitlines()]
+    assert [s for s in steps if s in names] == names
+    bundle = out / "models" / "car" / "b1"
+    assert (bundle / "manifest.json").is_file() and (out / "report" / "report.md").is_file()
+    checker = S.check_bundle_module()
+    if checker is not None:
+        assert checker.check(bundle) == []
+    # a second build keeps the graph, the data and the trained run
+    assert main([*argv[:-len(TINY_TRAINING) - 2], "--version", "b2", *TINY_TRAINING]) == 0
+    assert "graph: kept" in capsys.readouterr().out
+
+
+def test_build_of_an_unknown_category_without_meshes(tmp_path, capsys):
+    assert main(["build", "spaceship", "--out", str(tmp_path)]) == 2
+    assert "--meshes" in capsys.readouterr().err

@@ -1,0 +1,110 @@
+import json
+
+import pytest
+
+torch = pytest.importorskip("torch")
+
+import learning_support as S  # noqa: E402
+
+from training import train as T  # noqa: E402
+from training.engine import batches  # noqa: E402
+
+SHORT = {"cae_epochs": 2, "classifier_epochs": 3, "regressor_epochs": 3}
+
+
+def test_presets():
+    assert set(T.PRESETS) == {"fast", "standard", "paper"}
+    paper = T.PRESETS["paper"]
+    assert (paper.cae_epochs, paper.classifier_epochs, paper.regressor_epochs) == (100, 1000, 1000)
+    assert paper.learning_rate == 1e-3 and paper.cae_weight_decay == 1e-5
+    assert T.preset("fast", seed=3, cae_epochs=None).seed == 3
+    with pytest.raises(T.TrainError):
+        T.preset("huge")
+    with pytest.raises(T.TrainError):
+        T.preset("fast", epochs=3)
+
+
+def test_batches_cover_every_sample_once():
+    idx = torch.cat(list(batches(10, 3, torch.Generator().manual_seed(0))))
+    assert sorted(idx.tolist()) == list(range(10))
+    assert [len(b) for b in batches(10, 4)] == [4, 4, 2]
+
+
+def test_training_lowers_the_losses_and_writes_the_run():
+    run = S.tiny_run()
+    log = json.loads((run / "log.json").read_text())
+    for stage in ("cae", "classifier", "regressor"):
+        epochs = log["stages"][stage]["epochs"]
+        assert len(epochs) == S.TINY[f"{stage}_epochs"] and log["stages"][stage]["done"]
+        assert epochs[-1]["train_loss"] < epochs[0]["train_loss"], stage
+        assert all(e["seconds"] >= 0 and e["test_loss"] > 0 for e in epochs)
+    assert "test_accuracy" in log["stages"]["classifier"]["epochs"][0]
+    config = json.loads((run / "config.json").read_text())
+    assert config["train"]["seed"] == 0 and config["data"]["count"] == S.N_SAMPLES
+    assert config["data"]["train"] + config["data"]["test"] == S.N_SAMPLES and config["graph"]
+    assert "torch" in config["software"]
+    models, _ = T.load_weights(run)
+    assert models["classifier"].n_nodes == 3
+
+
+def _state(run):
+    return torch.load(run / T.WEIGHTS, weights_only=True)["models"]
+
+
+@pytest.fixture(scope="module")
+def whole_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("whole")
+    T.train(S.tiny_data(), out, S.tiny_config(**SHORT), progress=False)
+    return out
+
+
+@pytest.mark.parametrize("where", ["train_autoencoder_epoch", "train_head_epoch"])
+def test_an_interrupted_run_resumes_to_the_same_weights(tmp_path, monkeypatch, where, whole_run):
+    data = S.tiny_data()
+    config = S.tiny_config(**SHORT, checkpoint_seconds=0.0)  # a checkpoint after every epoch
+    real, calls = getattr(T, where), []
+
+    def interrupted(*args, **kwargs):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(T, where, interrupted)
+    with pytest.raises(KeyboardInterrupt):
+        T.train(data, tmp_path / "cut", config, progress=False)
+    assert (tmp_path / "cut" / T.CHECKPOINT).exists() and not (tmp_path / "cut" / T.WEIGHTS).exists()
+    monkeypatch.setattr(T, where, real)
+    log = T.train(data, tmp_path / "cut", config, progress=False)
+    assert [len(s["epochs"]) for s in log["stages"].values()] == [2, 3, 3]
+    whole, cut = _state(whole_run), _state(tmp_path / "cut")
+    for model in whole:
+        for name, tensor in whole[model].items():
+            torch.testing.assert_close(cut[model][name], tensor, rtol=0, atol=0, msg=f"{model}.{name}")
+
+
+def test_a_finished_run_is_kept_and_other_settings_are_refused(whole_run):
+    data = S.tiny_data()
+    stamp = (whole_run / T.WEIGHTS).stat().st_mtime_ns
+    T.train(data, whole_run, S.tiny_config(**SHORT, checkpoint_seconds=5.0), progress=False)  # not a setting
+    assert (whole_run / T.WEIGHTS).stat().st_mtime_ns == stamp
+    with pytest.raises(T.TrainError, match="other settings"):
+        T.train(data, whole_run, S.tiny_config(**SHORT, seed=1), progress=False)
+    assert (whole_run / T.WEIGHTS).stat().st_mtime_ns == stamp
+
+
+def test_restart_starts_again(tmp_path):
+    data = S.tiny_data()
+    T.train(data, tmp_path, S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1), progress=False)
+    T.train(data, tmp_path, S.tiny_config(**SHORT, seed=1), restart=True, progress=False)
+    assert json.loads((tmp_path / "config.json").read_text())["train"]["seed"] == 1
+    assert len(json.loads((tmp_path / "log.json").read_text())["stages"]["cae"]["epochs"]) == 2
+
+
+def test_latent_norm_option_fits_the_training_latents(tmp_path):
+    T.train(S.tiny_data(), tmp_path, S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1,
+                                                   latent_norm=True), progress=False)
+    models, config = T.load_weights(tmp_path)
+    assert config["train"]["latent_norm"] is True
+    std = models["classifier"].norm.std
+    assert not torch.all(std == 1) and torch.equal(std, models["regressor"].norm.std)

@@ -1,0 +1,102 @@
+"""One epoch of training or evaluation, for the autoencoder and for a head on frozen latents.
+
+Images stay uint8 (N, 220, 220) in memory (a quarter of float32) and become the network input
+of ``service.imaging.preprocess.to_network_input`` one batch at a time. Shuffling draws from a
+``torch.Generator`` the caller seeds per (stage, epoch), so a resumed run sees the same batches
+as an uninterrupted one. Losses returned are means over samples (batch means weighted by size).
+"""
+from __future__ import annotations
+
+from collections.abc import Callable, Iterator
+
+import numpy as np
+import torch
+from torch import nn
+
+from service.imaging.preprocess import to_network_input
+
+Progress = Callable[[int], None]
+
+
+def batches(n: int, batch_size: int, generator: torch.Generator | None = None) -> Iterator[torch.Tensor]:
+    """Index tensors (b,) int64 covering 0..n-1 once: shuffled with ``generator``, else in order."""
+    if batch_size < 1:
+        raise ValueError(f"batch size must be at least 1, got {batch_size}")
+    order = torch.randperm(n, generator=generator) if generator is not None else torch.arange(n)
+    for start in range(0, n, batch_size):
+        yield order[start:start + batch_size]
+
+
+def image_batch(images: np.ndarray, idx: torch.Tensor) -> torch.Tensor:
+    """float32 (b, 1, 220, 220) in [-1, 1] from uint8 images (N, 220, 220) at indices idx (b,)."""
+    return torch.from_numpy(to_network_input(images[idx.numpy()]))
+
+
+def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch.optim.Optimizer, batch_size: int,
+                            generator: torch.Generator, progress: Progress | None = None) -> float:
+    """One epoch of MSE reconstruction training; images uint8 (N, 220, 220). Mean loss."""
+    cae.train()
+    total, seen = 0.0, 0
+    for idx in batches(len(images), batch_size, generator):
+        x = image_batch(images, idx)
+        loss = nn.functional.mse_loss(cae(x), x)
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        total += loss.item() * len(idx)
+        seen += len(idx)
+        if progress:
+            progress(len(idx))
+    return total / max(seen, 1)
+
+
+@torch.no_grad()
+def autoencoder_loss(cae: nn.Module, images: np.ndarray, batch_size: int = 128) -> float:
+    """Mean squared reconstruction error over images uint8 (N, 220, 220) (all pixels)."""
+    cae.eval()
+    total = 0.0
+    for idx in batches(len(images), batch_size):
+        x = image_batch(images, idx)
+        total += float(nn.functional.mse_loss(cae(x), x, reduction="sum"))
+    return total / max(images.size, 1)
+
+
+@torch.no_grad()
+def encode(encoder: nn.Module, images: np.ndarray, batch_size: int = 128) -> torch.Tensor:
+    """Latents (N, 2048) float32 of images uint8 (N, 220, 220), encoder in eval mode."""
+    encoder.eval()
+    out = [encoder(image_batch(images, idx)) for idx in batches(len(images), batch_size)]
+    return torch.cat(out) if out else torch.zeros((0, 2048))
+
+
+def train_head_epoch(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, targets: torch.Tensor,
+                     optimizer: torch.optim.Optimizer, batch_size: int, generator: torch.Generator) -> float:
+    """One epoch of a head on fixed latents (N, 2048) and targets (N, ...); mean loss."""
+    head.train()
+    total, seen = 0.0, 0
+    for idx in batches(len(latents), batch_size, generator):
+        loss = loss_fn(head(latents[idx]), targets[idx])
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        total += loss.item() * len(idx)
+        seen += len(idx)
+    return total / max(seen, 1)
+
+
+@torch.no_grad()
+def head_outputs(head: nn.Module, latents: torch.Tensor, batch_size: int = 512) -> torch.Tensor:
+    """The head's outputs on latents (N, 2048), in eval mode, in order."""
+    head.eval()
+    out = [head(latents[idx]) for idx in batches(len(latents), batch_size)]
+    return torch.cat(out)
+
+
+@torch.no_grad()
+def head_loss(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, targets: torch.Tensor,
+              batch_size: int = 512) -> tuple[float, torch.Tensor]:
+    """(mean loss, outputs) of a head on latents (N, 2048) against targets (N, ...)."""
+    if len(latents) == 0:
+        return float("nan"), torch.zeros((0,))
+    outputs = head_outputs(head, latents, batch_size)
+    return float(loss_fn(outputs, targets)), outputs

@@ -1,0 +1,535 @@
+"""Evaluate a bundle on its data set's 30 % test split, the way the service runs it.
+
+Inference goes through the bundle's ONNX files in onnxruntime and the NumPy
+``service.geometry.reconstruct`` (no torch, no training code): node ``c = argmax(logits)``,
+then ``reconstruct(graph, c, kappa)`` whose three stages are the three methods compared,
+
+- ``template``: node c undeformed (the paper's "selected model"),
+- ``template_ffd``: node c with the predicted symmetric FFD (alphas one-hot),
+- ``full``: the FFD then the blend with c's neighbours (paper eq. 1),
+
+each against the ground truth ``reconstruct(gt_graph, c_true, kappa_true).final`` with the
+measures of ``training.metrics``. ``gt_graph`` is the graph the data set was made from (its
+sha256 is in the data set's manifest): the bundle's own unless that one was stored in float16.
+
+Index: accuracy, macro precision and recall. Parameters: MSE of kappa (all 96 + K values; dP
+and alpha apart too). CAE: the MSE of ``decoder.onnx``'s reconstruction of the test images
+(network scale [-1, 1]); a bundle without a decoder falls back to the training log's last test
+loss, and ``metrics.cae_mse_source`` says which.
+
+``write_report`` writes ``metrics.json``, ``per_sample.csv``, ``report.md`` (laid out like the
+paper's Table 1, the paper's numbers beside ours), ``curves.png`` (the training log) and
+``figure.png`` (like the paper's Figure 3: input | selected | FFD | final | ground truth).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import multiprocessing as mp
+import os
+import sys
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from service.errors import Image2MeshError
+from service.geometry.graph import CategoryGraph, load_graph
+from service.geometry.reconstruct import reconstruct
+from service.imaging.preprocess import to_network_input
+from training import metrics as M
+from training.data.dataset import Dataset, load_dataset
+
+METHODS = ("template", "template_ffd", "full")
+
+
+class EvaluationError(Image2MeshError):
+    """A bundle or data set that cannot be evaluated."""
+
+
+@dataclass(frozen=True)
+class EvalSettings:
+    """Knobs of the evaluation; ``geometry_limit`` (None: all) caps the test samples whose meshes
+    are measured (a seeded random subset); the other metrics always use the whole test split."""
+
+    n_points: int = M.N_POINTS
+    grid: int = M.GRID
+    geometry_limit: int | None = None
+    workers: int = 1
+    batch_size: int = 64
+    seed: int = 0
+
+
+def _sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def write_json(path: Path, obj: Any) -> Path:
+    fd, tmp = tempfile.mkstemp(prefix=f".{Path(path).name}-", dir=Path(path).parent)
+    with os.fdopen(fd, "w") as f:
+        f.write(json.dumps(obj, indent=2) + "\n")
+    os.replace(tmp, path)
+    return Path(path)
+
+
+class OnnxBundle:
+    """The ONNX sessions and the graph of a bundle folder (as the service loads them)."""
+
+    def __init__(self, folder: Path, threads: int | None = None) -> None:
+        import onnxruntime as ort
+
+        self.folder = Path(folder)
+        self.manifest = json.loads((self.folder / "manifest.json").read_text())
+        options = ort.SessionOptions()
+        if threads:
+            options.intra_op_num_threads = threads
+        self.sessions = {name: ort.InferenceSession(str(self.folder / f"{name}.onnx"), options,
+                                                    providers=["CPUExecutionProvider"])
+                         for name in ("encoder", "classifier", "regressor", "decoder")
+                         if (self.folder / f"{name}.onnx").is_file()}
+        for name in ("encoder", "classifier", "regressor"):
+            if name not in self.sessions:
+                raise EvaluationError(f"{self.folder}: no {name}.onnx")
+        self.graph: CategoryGraph = load_graph(self.folder / "graph.npz")
+
+    def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
+        """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) of
+        uint8 images (N, 220, 220)."""
+        out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": []}
+        for start in range(0, len(images), batch_size):
+            x = to_network_input(images[start:start + batch_size])
+            z = self.sessions["encoder"].run(["latent"], {"image": x})[0]
+            out["logits"].append(self.sessions["classifier"].run(["logits"], {"latent": z})[0])
+            out["kappa"].append(self.sessions["regressor"].run(["kappa"], {"latent": z})[0])
+            if "decoder" in self.sessions:
+                rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z})[0]
+                out["cae_se"].append(((rec - x) ** 2).reshape(len(x), -1).mean(axis=1))
+        return {k: np.concatenate(v) for k, v in out.items() if v}
+
+
+@dataclass
+class Evaluation:
+    """The metrics (DESIGN section 6) and per-sample results of one evaluation."""
+
+    metrics: dict[str, Any]
+    samples: dict[str, np.ndarray]
+    manifest: dict[str, Any]
+    bundle: Path
+    data_dir: Path
+    gt_graph: Path
+    settings: EvalSettings
+    test: Dataset | None = field(default=None, repr=False)
+
+
+def ground_truth_graph(bundle: Path, data_manifest: dict[str, Any], gt_graph: Path | None = None) -> Path:
+    """The graph.npz whose sha256 is the data set's: ``gt_graph``, the data set's recorded graph
+    or the bundle's own, the first that matches."""
+    want = data_manifest.get("graph_sha256")
+    for candidate in (gt_graph, data_manifest.get("graph_path"), Path(bundle) / "graph.npz"):
+        if candidate and Path(candidate).is_file() and _sha256(Path(candidate)) == want:
+            return Path(candidate)
+    raise EvaluationError(f"no graph.npz matching the data set's graph_sha256 {str(want)[:12]}...; pass --graph")
+
+
+# Set in the parent before the workers fork; read-only in the workers.
+_GEOMETRY: dict[str, Any] = {}
+
+
+def _measure(j: int) -> np.ndarray:
+    """(dist3d of the 3 methods, IoU of the 3 methods) of test sample j: (6,) float64."""
+    g = _GEOMETRY
+    s: EvalSettings = g["settings"]
+    rng = np.random.default_rng([s.seed, int(g["sample_id"][j])])
+    truth = reconstruct(g["gt_graph"], int(g["index"][j]), g["kappa"][j])
+    target = M.prepare_target(truth.final, truth.faces, n_points=s.n_points, grid=s.grid, rng=rng)
+    pred = reconstruct(g["graph"], int(g["predicted"][j]), g["kappa_pred"][j])
+    out = [M.compare(v, pred.faces, target, rng=rng) for v in (pred.template, pred.ffd, pred.final)]
+    return np.array([d for d, _ in out] + [i for _, i in out])
+
+
+def _measure_all(chosen: np.ndarray, workers: int, progress: bool) -> np.ndarray:
+    from tqdm import tqdm
+
+    results = np.full((len(chosen), 6), np.nan)
+    with tqdm(total=len(chosen), desc="meshes", unit="sample", file=sys.stderr, disable=not progress,
+              dynamic_ncols=True, leave=False) as bar:
+        if workers <= 1 or len(chosen) < 2:
+            for row, j in enumerate(chosen):
+                results[row] = _measure(int(j))
+                bar.update(1)
+        else:
+            with mp.get_context("fork").Pool(workers) as pool:
+                for row, r in enumerate(pool.imap(_measure, [int(j) for j in chosen], chunksize=4)):
+                    results[row] = r
+                    bar.update(1)
+    return results
+
+
+def _cae_from_log(manifest: dict[str, Any], bundle: Path) -> float | None:
+    path = bundle / "training.json"
+    if not path.is_file():
+        return None
+    epochs = json.loads(path.read_text())["log"]["stages"]["cae"]["epochs"]
+    return float(epochs[-1]["test_loss"]) if epochs else None
+
+
+def _summarise(test: Dataset, out: dict[str, np.ndarray], predicted: np.ndarray, kappa_pred: np.ndarray,
+               measured: np.ndarray, settings: EvalSettings) -> dict[str, Any]:
+    """The metrics dict (DESIGN section 6 and a few more) of one evaluation; measured (m, 6) holds
+    the dist_3D then the IoU of the three methods on the measured samples."""
+    metrics: dict[str, Any] = M.classification_metrics(test.index, predicted)
+    if "cae_se" in out:
+        metrics["cae_mse"], metrics["cae_mse_source"] = float(out["cae_se"].mean()), "decoder.onnx"
+    kappa_true = test.kappa.astype(np.float64)
+    mean, median = measured.mean(axis=0), np.median(measured, axis=0)
+    metrics |= {"kappa_mse": float(np.mean((kappa_pred - kappa_true) ** 2)),
+                "dp_mse": float(np.mean((kappa_pred[:, :96] - kappa_true[:, :96]) ** 2)),
+                "alpha_mse": float(np.mean((kappa_pred[:, 96:] - kappa_true[:, 96:]) ** 2)),
+                "dist3d": float(mean[2]), "iou": float(mean[5]),
+                "baselines": {m: {"dist3d": float(mean[i]), "iou": float(mean[3 + i])}
+                              for i, m in enumerate(METHODS[:2])},
+                "median": {m: {"dist3d": float(median[i]), "iou": float(median[3 + i])}
+                           for i, m in enumerate(METHODS)},
+                "n_test": len(test), "n_geometry": len(measured), "n_points": settings.n_points, "grid": settings.grid}
+    metrics["full_beats_baselines"] = {
+        "dist3d": bool(all(metrics["dist3d"] < b["dist3d"] for b in metrics["baselines"].values())),
+        "iou": bool(all(metrics["iou"] > b["iou"] for b in metrics["baselines"].values()))}
+    return metrics
+
+
+def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | None = None,
+                    settings: EvalSettings | None = None, progress: bool = True) -> Evaluation:
+    """Evaluate the bundle folder on the test split of ``data`` (default: the data set it was
+    trained on, from its manifest)."""
+    settings = settings or EvalSettings()
+    if settings.geometry_limit is not None and settings.geometry_limit < 1:
+        raise EvaluationError(f"geometry_limit must be at least 1 (or None for all), got {settings.geometry_limit}")
+    bundle = Path(bundle)
+    model = OnnxBundle(bundle)
+    manifest = model.manifest
+    data_dir = Path(data or manifest.get("training", {}).get("data_path") or "")
+    if not (data_dir / "manifest.json").is_file():
+        raise EvaluationError(f"no data set at {data_dir}; pass --data")
+    dataset = load_dataset(data_dir)
+    K = model.graph.n_nodes
+    if int(dataset.manifest["nodes"]) != K or manifest.get("graph", {}).get("nodes") != K:
+        raise EvaluationError(f"the data set has {dataset.manifest['nodes']} nodes, the bundle {K}")
+    graph_path = ground_truth_graph(bundle, dataset.manifest, gt_graph)
+    test = dataset.test()
+    if len(test) == 0:
+        raise EvaluationError(f"{data_dir}: the test split is empty")
+    out = model.infer(test.images, settings.batch_size)
+    predicted = out["logits"].argmax(axis=1).astype(np.int64)
+    kappa_pred = out["kappa"].astype(np.float64)
+    n = len(test)
+    chosen = np.arange(n)
+    if settings.geometry_limit is not None and settings.geometry_limit < n:
+        rng = np.random.default_rng([settings.seed, 0xE7A1])
+        chosen = np.sort(rng.choice(n, settings.geometry_limit, replace=False))
+    _GEOMETRY.update(settings=settings, sample_id=test.sample_id, index=test.index, kappa=test.kappa.astype(np.float64),
+                     predicted=predicted, kappa_pred=kappa_pred, graph=model.graph,
+                     gt_graph=model.graph if graph_path == bundle / "graph.npz" else load_graph(graph_path))
+    try:
+        measured = _measure_all(chosen, settings.workers, progress)
+    finally:
+        _GEOMETRY.clear()
+    dist = np.full((n, 3), np.nan)
+    ious = np.full((n, 3), np.nan)
+    dist[chosen], ious[chosen] = measured[:, :3], measured[:, 3:]
+
+    metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
+    if "cae_se" not in out:
+        metrics["cae_mse"], metrics["cae_mse_source"] = _cae_from_log(manifest, bundle), "training log"
+    samples = {"sample_id": test.sample_id, "index": test.index, "predicted": predicted,
+               "measured": np.isin(np.arange(n), chosen)}
+    for i, m in enumerate(METHODS):
+        samples[f"dist3d_{m}"], samples[f"iou_{m}"] = dist[:, i], ious[:, i]
+    return Evaluation(metrics=metrics, samples=samples, manifest=manifest, bundle=bundle, data_dir=data_dir,
+                      gt_graph=graph_path, settings=settings, test=test)
+
+
+# -- the report ---------------------------------------------------------------------------------
+
+#: the paper's Table 1 (synthetic test sets): CAE MSE, t; Acc, Prec, Rec (%), t; params MSE, t;
+#: dist_3D, IoU. Times in minutes on a Tesla M40.
+PAPER_TABLE1: dict[str, tuple[float, ...]] = {
+    "car": (0.0012, 30, 92.13, 92.11, 93.33, 76, 0.0176, 197, 0.006, 0.664),
+    "bicycle": (0.0068, 25, 92.07, 92.00, 92.18, 73, 0.0102, 208, 0.025, 0.795),
+    "motorbike": (0.0045, 21, 97.80, 97.87, 97.72, 74, 0.0150, 322, 0.007, 0.679),
+    "aeroplane": (0.0017, 24, 77.33, 76.90, 78.09, 96, 0.0108, 209, 0.023, 0.551),
+    "bus": (0.0013, 35, 90.20, 90.05, 92.14, 74, 0.0329, 156, 0.003, 0.776),
+    "chair": (0.0022, 21, 87.33, 86.97, 88.74, 75, 0.0090, 158, 0.034, 0.403),
+    "diningtable": (0.0020, 22, 73.60, 73.60, 74.98, 75, 0.0119, 158, 0.165, 0.332),
+    "sofa": (0.0013, 21, 76.20, 76.47, 77.69, 74, 0.0119, 156, 0.063, 0.402),
+    "mean": (0.0024, 25, 85.86, 85.75, 86.86, 77, 0.0144, 195, 0.041, 0.575),
+}
+_HEADER = ("| | CAE MSE | ~t (min) | Acc (%) | Prec (%) | Rec (%) | ~t (min) | Params MSE | ~t (min) "
+           "| dist_3D | IoU |\n|---|---|---|---|---|---|---|---|---|---|---|")
+_FORMATS = ("{:.4f}", "{:.1f}", "{:.2f}", "{:.2f}", "{:.2f}", "{:.1f}", "{:.4f}", "{:.1f}", "{:.3f}", "{:.3f}")
+
+
+def _row(name: str, values: tuple) -> str:
+    cells = ["-" if v is None else f.format(v) for f, v in zip(_FORMATS, values, strict=True)]
+    return f"| {name} | " + " | ".join(cells) + " |"
+
+
+def _training(bundle: Path) -> dict[str, Any]:
+    path = bundle / "training.json"
+    return json.loads(path.read_text()) if path.is_file() else {}
+
+
+def _minutes(log: dict[str, Any], stage: str) -> float | None:
+    seconds = log.get("stages", {}).get(stage, {}).get("seconds")
+    return None if seconds is None else seconds / 60
+
+
+def plot_curves(log: dict[str, Any], path: Path) -> Path | None:
+    """Losses per epoch of the three stages (and the classifier's test accuracy) as a PNG."""
+    stages = log.get("stages", {})
+    if not any(stages.get(s, {}).get("epochs") for s in ("cae", "classifier", "regressor")):
+        return None
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
+    titles = {"cae": "autoencoder (MSE)", "classifier": "classifier (soft margin)", "regressor": "regressor (MSE)"}
+    for ax, stage in zip(axes, ("cae", "classifier", "regressor"), strict=True):
+        epochs = stages.get(stage, {}).get("epochs", [])
+        x = [e["epoch"] for e in epochs]
+        ax.plot(x, [e["train_loss"] for e in epochs], label="train")
+        ax.plot(x, [e["test_loss"] for e in epochs], label="test")
+        ax.set_yscale("log")
+        ax.set_xlabel("epoch")
+        ax.set_title(titles[stage])
+        if stage == "classifier" and epochs and "test_accuracy" in epochs[0]:
+            acc = ax.twinx()
+            acc.plot(x, [100 * e["test_accuracy"] for e in epochs], color="tab:green", label="test accuracy")
+            acc.set_ylabel("test accuracy (%)", color="tab:green")
+            acc.set_ylim(0, 100)
+        ax.legend(loc="upper right")
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def pick_rows(samples: dict[str, np.ndarray], rows: int) -> tuple[np.ndarray, np.ndarray]:
+    """(rows,) test positions for the figure and (rows,) bool failure flags: successes (correctly
+    classified, spread evenly over their dist_3D) and, a third of the rows, failures (the worst
+    misclassified samples, else the worst reconstructions). Every misclassified row is flagged."""
+    measured = np.flatnonzero(samples["measured"])
+    rows = min(rows, len(measured))
+    dist = samples["dist3d_full"]
+    right = samples["predicted"] == samples["index"]
+    wrong, correct = measured[~right[measured]], measured[right[measured]]
+    n_fail = min(max(1, rows // 3), rows)
+    fails = list(wrong[np.argsort(-dist[wrong], kind="stable")][:n_fail])
+    correct = correct[np.argsort(dist[correct], kind="stable")]
+    while len(fails) < n_fail and len(correct):
+        fails, correct = [*fails, correct[-1]], correct[:-1]
+    pool = correct
+    if len(pool) < rows - len(fails):  # too few successes: the best of the misclassified too
+        spare = wrong[~np.isin(wrong, fails)]
+        pool = np.concatenate([pool, spare[np.argsort(dist[spare], kind="stable")]])
+    n_ok = rows - len(fails)
+    ok = pool[np.linspace(0, len(pool) - 1, n_ok).round().astype(int)] if n_ok and len(pool) else np.zeros(0, int)
+    order = np.concatenate([ok, np.array(fails, int)]).astype(int)
+    return order, np.isin(order, fails) | ~right[order]
+
+
+def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | None:
+    """Paper Figure 3: input | selected | FFD | final | ground truth for a few test samples."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import trimesh
+
+    from service.imaging.preprocess import preprocess
+    from training.data.render import MeshRenderer, View
+
+    test, s = evaluation.test, evaluation.samples
+    if test is None:
+        return None
+    order, failed = pick_rows(s, rows)
+    if len(order) == 0:
+        return None
+    graph, gt_graph = load_graph(evaluation.bundle / "graph.npz"), load_graph(evaluation.gt_graph)
+    model = OnnxBundle(evaluation.bundle)
+    kappa = model.infer(test.images[order])["kappa"]
+    fig, axes = plt.subplots(len(order), 5, figsize=(10, 2.1 * len(order)), squeeze=False)
+    for r, (j, bad) in enumerate(zip(order, failed, strict=True)):
+        pred = reconstruct(graph, int(s["predicted"][j]), kappa[r])
+        truth = reconstruct(gt_graph, int(test.index[j]), test.kappa[j])
+        view = View(*(float(v) for v in test.view[j]))
+        panels = [test.images[j]] + [
+            preprocess(MeshRenderer(trimesh.Trimesh(v, f, process=False), supersample=2).render(view))
+            for v, f in ((pred.template, pred.faces), (pred.ffd, pred.faces), (pred.final, pred.faces),
+                         (truth.final, truth.faces))]
+        for c, (ax, image) in enumerate(zip(axes[r], panels, strict=True)):
+            ax.imshow(image, cmap="gray", vmin=0, vmax=255)
+            ax.set_xticks([])
+            ax.set_yticks([])
+            if r == 0:
+                ax.set_title(("(a) input", "(b) selected", "(c) FFD", "(d) final", "(e) ground truth")[c])
+        colour = "tab:red" if bad else "tab:blue"
+        axes[r][0].set_ylabel(f"#{int(test.sample_id[j])}\nc={int(s['predicted'][j])} (true {int(test.index[j])})",
+                              color=colour, fontsize=8)
+        axes[r][3].set_xlabel(f"dist {s['dist3d_full'][j]:.3f}  IoU {s['iou_full'][j]:.2f}", color=colour, fontsize=8)
+        for ax in axes[r]:
+            for spine in ax.spines.values():
+                spine.set_edgecolor(colour)
+                spine.set_linewidth(2 if bad else 0.8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def _size_section(manifest: dict[str, Any]) -> list[str]:
+    opts = manifest.get("size_options", {})
+    if not opts.get("reference_metrics"):
+        return ["No size options: the heads are float32 and the graph as built.", ""]
+    ref, changes = opts["reference_metrics"], opts["relative_change"]
+    lines = [f"Heads quantised to dynamic int8 (MatMul/Gemm): {'yes' if opts.get('quantize') else 'no'}; graph arrays "
+             f"in float16: {'yes' if opts.get('graph_float16') else 'no'}. The unchanged export was evaluated on the "
+             f"same samples first. **All metrics within {100 * opts['tolerance']:.0f} % of it: "
+             f"{'yes' if opts['within_tolerance'] else 'NO'}.**", "",
+             "| metric | unchanged | shipped | relative change |", "|---|---|---|---|"]
+    shipped = manifest.get("metrics", {})
+    for name, change in changes.items():
+        def get(m: dict, key: str = name) -> Any:
+            for part in key.split("."):
+                m = m.get(part, {}) if isinstance(m, dict) else {}
+            return m
+        lines.append(f"| {name} | {get(ref):.5g} | {get(shipped):.5g} | {100 * change:.2f} % |")
+    return [*lines, ""]
+
+
+def _options(manifest: dict[str, Any]) -> str:
+    cfg = manifest.get("training", {}).get("config", {})
+    opts = manifest.get("size_options", {})
+    parts = [f"{cfg.get('preset')}", f"epochs {cfg.get('cae_epochs')}/{cfg.get('classifier_epochs')}/"
+             f"{cfg.get('regressor_epochs')}", f"loss {cfg.get('classifier_loss')}"]
+    parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("int8 heads", opts.get("quantize")),
+                                    ("float16 graph", opts.get("graph_float16"))) if on]
+    return ", ".join(parts)
+
+
+def compare_section(evaluation: Evaluation, others: list[Path]) -> list[str]:
+    """A table of this bundle's metrics beside other bundles' (their manifests' evaluation): the
+    way to compare options beyond the paper with the paper's own setup."""
+    m0 = evaluation.manifest
+    lines = ["| bundle | options | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU | IoU template / +FFD |",
+             "|---|---|---|---|---|---|---|---|---|"]
+    notes = []
+    for manifest, metrics in [(m0, evaluation.metrics)] + [
+            (man := json.loads((Path(o) / "manifest.json").read_text()), man.get("metrics", {})) for o in others]:
+        b = metrics.get("baselines", {})
+        lines.append(f"| {manifest.get('version')} | {_options(manifest)} | {100 * metrics['accuracy']:.2f} | "
+                     f"{100 * metrics['precision']:.2f} | {100 * metrics['recall']:.2f} | {metrics['kappa_mse']:.4f} | "
+                     f"{metrics['dist3d']:.4f} | {metrics['iou']:.3f} | {b['template']['iou']:.3f} / "
+                     f"{b['template_ffd']['iou']:.3f} |")
+        same_data = (manifest.get("graph", {}).get("source_sha256") == m0.get("graph", {}).get("source_sha256")
+                     and manifest.get("training", {}).get("data_size") == m0.get("training", {}).get("data_size"))
+        same_eval = (metrics.get("n_geometry"), metrics.get("n_points")) == (evaluation.metrics["n_geometry"],
+                                                                             evaluation.metrics["n_points"])
+        if not (same_data and same_eval):
+            notes.append(f"- {manifest.get('version')}: {'another data set' if not same_data else 'other'} "
+                         f"{'' if same_data else 'and '}evaluation settings; not strictly comparable.")
+    return lines + [""] + notes + ([""] if notes else [])
+
+
+def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | None,
+                    compare: list[Path] | None = None) -> str:
+    """The text of report.md (``compare``: other bundles whose metrics to show beside these)."""
+    m, man = evaluation.metrics, evaluation.manifest
+    category, version = man.get("category", "?"), man.get("version", "?")
+    log = _training(evaluation.bundle).get("log", {})
+    tr = man.get("training", {})
+    cfg = tr.get("config", {})
+    ours = (m["cae_mse"], _minutes(log, "cae"), 100 * m["accuracy"], 100 * m["precision"], 100 * m["recall"],
+            _minutes(log, "classifier"), m["kappa_mse"], _minutes(log, "regressor"), m["dist3d"], m["iou"])
+    lines = [f"# Image2Mesh evaluation: {category}, bundle {version}", "",
+             f"Bundle `{evaluation.bundle}`; preset `{tr.get('preset')}`, seed {tr.get('seed')}; data set "
+             f"`{evaluation.data_dir}`: {tr.get('data_size')} samples, {m['n_test']} in the test split, "
+             f"K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
+             "`service.geometry.reconstruct` (the service's path); meshes measured on "
+             f"{m['n_geometry']} of the {m['n_test']} test samples.", "",
+             "## Table 1", "", _HEADER, _row(f"**{category} (ours)**", ours)]
+    if category in PAPER_TABLE1:
+        lines.append(_row(f"{category} (paper)", PAPER_TABLE1[category]))
+    lines += [_row("mean of 8 (paper)", PAPER_TABLE1["mean"]), "",
+              f"- CAE MSE: {m['cae_mse_source']}, the reconstruction of the test images on the network's [-1, 1] "
+              "scale. Params MSE: all 96 + K values of kappa "
+              f"(dP alone {m['dp_mse']:.5f}, alpha alone {m['alpha_mse']:.5f}).",
+              f"- dist_3D (DESIGN section 6): mean distance of {m['n_points']:,} points on each surface to the other "
+              "surface, both directions added, in the ground truth's canonical frame (bounding-box diagonal 1). "
+              "The paper's dist_3D is normalised differently (anchor-based, squared vertex distances): its "
+              "numbers are context, not a bar. IoU: solids on one 32^3 grid over [-0.5, 0.5]^3.",
+              "- Times: wall clock of this run on CPU (paper: a Tesla M40 GPU) and "
+              f"{cfg.get('cae_epochs')} / {cfg.get('classifier_epochs')} / {cfg.get('regressor_epochs')} epochs "
+              "(paper: 100 / 1000 / 1000).", "",
+              "## Reconstruction against the baselines", "",
+              "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
+    names = {"template": "template only (node c undeformed)", "template_ffd": "template + FFD (alpha one-hot)",
+             "full": "**full method** (FFD + blend)"}
+    for method in METHODS:
+        mean = m["baselines"][method] if method != "full" else {"dist3d": m["dist3d"], "iou": m["iou"]}
+        med = m["median"][method]
+        lines.append(f"| {names[method]} | {mean['dist3d']:.4f} | {med['dist3d']:.4f} | {mean['iou']:.3f} | "
+                     f"{med['iou']:.3f} |")
+    beats = m["full_beats_baselines"]
+    lines += ["", f"Full method better than both baselines on dist_3D: **{'yes' if beats['dist3d'] else 'no'}**, "
+              f"on IoU: **{'yes' if beats['iou'] else 'no'}**. Index accuracy {100 * m['accuracy']:.2f} %.", "",
+              "## Size options", "", *_size_section(man)]
+    if compare:
+        lines += ["## Options compared", "", "Each bundle's own evaluation (its manifest), on the same test "
+                  "split when the notes below say nothing.", "", *compare_section(evaluation, compare)]
+    lines += ["## Bundle files", "", "| file | size |", "|---|---|"]
+    for name in sorted(man.get("files", {})):
+        p = evaluation.bundle / name
+        if p.is_file():
+            lines.append(f"| {name} | {p.stat().st_size / 2**20:.2f} MiB |")
+    if curves:
+        lines += ["", "## Training curves", "", f"![training curves]({curves.name})"]
+    if figure:
+        lines += ["", "## Qualitative results (like the paper's Figure 3)", "",
+                  "Columns: (a) input image, (b) the selected node, (c) with the FFD, (d) the final blend, (e) the "
+                  "ground truth, rendered from the input's viewpoint. Blue rows: successes spread over the range of "
+                  "dist_3D; red rows: failures (the worst misclassified samples, else the worst reconstructions).",
+                  "", f"![qualitative results]({figure.name})"]
+    lines += ["", "## Setup", "", "| setting | value |", "|---|---|"]
+    lines += [f"| {k} | {v} |" for k, v in cfg.items()]
+    lines += [f"| software | {', '.join(f'{k} {v}' for k, v in man.get('software', {}).items())} |", ""]
+    return "\n".join(lines)
+
+
+def write_report(evaluation: Evaluation, out: Path, *, figure_rows: int = 6,
+                 compare: list[Path] | None = None) -> dict[str, Path]:
+    """metrics.json, per_sample.csv, report.md, curves.png and figure.png in ``out``; ``compare``:
+    other bundles whose metrics the report shows beside these."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {"metrics": write_json(out / "metrics.json", evaluation.metrics)}
+    s = evaluation.samples
+    columns = ["sample_id", "index", "predicted", *[f"{k}_{m}" for k in ("dist3d", "iou") for m in METHODS]]
+    rows = [",".join(columns)] + [",".join(str(s[c][j]) if c in ("sample_id", "index", "predicted")
+                                           else f"{s[c][j]:.6f}" for c in columns)
+                                  for j in range(len(s["sample_id"])) if s["measured"][j]]
+    paths["per_sample"] = out / "per_sample.csv"
+    paths["per_sample"].write_text("\n".join(rows) + "\n")
+    curves = plot_curves(_training(evaluation.bundle).get("log", {}), out / "curves.png")
+    figure = plot_figure(evaluation, out / "figure.png", figure_rows)
+    paths |= {k: v for k, v in (("curves", curves), ("figure", figure)) if v is not None}
+    paths["report"] = out / "report.md"
+    paths["report"].write_text(report_markdown(evaluation, curves, figure, compare))
+    return paths

@@ -1,0 +1,226 @@
+"""Export a finished run as a bundle (DESIGN section 3): ``ROOT/<category>/<version>/``.
+
+Files (each listed in ``manifest.json`` with its sha256):
+
+=====================  ==========================================================================
+``encoder.onnx``       ``image`` float32 [N, 1, 220, 220] -> ``latent`` float32 [N, 2048]
+``classifier.onnx``    ``latent`` float32 [N, 2048] -> ``logits`` float32 [N, K]
+``regressor.onnx``     ``latent`` float32 [N, 2048] -> ``kappa`` float32 [N, 96 + K]
+``decoder.onnx``       ``latent`` float32 [N, 2048] -> ``reconstruction`` float32 [N, 1, 220, 220]
+                       (not needed to serve; the evaluation's CAE MSE runs through it)
+``graph.npz``          the category graph the data set was made from (``service.geometry.graph``)
+``training.json``      the run's config.json and log.json (losses per epoch), for the report
+=====================  ==========================================================================
+
+N is a dynamic axis. The ONNX files come from the legacy TorchScript exporter
+(``dynamo=False``, opset 17), which needs only ``onnx``. Everything is written into a hidden
+staging folder beside the target, evaluated there through onnxruntime (``training.evaluate``,
+the service's path) so the manifest carries the evaluation's metrics, then renamed into place:
+a bundle folder is either complete or absent, and an existing version is never overwritten.
+
+Size options: ``quantize`` replaces the heads by onnxruntime's dynamic int8 quantisation of
+their MatMul/Gemm weights (about a quarter of the size); ``graph_float16`` stores the graph's
+vertex, correspondence and displacement arrays as float16. With either, the unchanged export is
+evaluated first and ``manifest.size_options`` records both sets of metrics, their relative
+changes and whether all stay within 1 %.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import logging
+import shutil
+import tempfile
+import time
+import warnings
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from service.errors import Image2MeshError
+from training.train import load_weights, software_versions, write_json
+
+FORMAT_VERSION = 1
+ONNX_OPSET = 17
+ONNX_FILES = ("encoder.onnx", "classifier.onnx", "regressor.onnx", "decoder.onnx")
+#: graph arrays stored as float16 by ``graph_float16``
+FLOAT16_ARRAYS = ("vertices", "correspondences", "pairwise_dp")
+#: metrics compared by the size options' 1 % rule
+COMPARED = ("accuracy", "precision", "recall", "cae_mse", "kappa_mse", "dist3d", "iou")
+TOLERANCE = 0.01
+
+
+class ExportError(Image2MeshError):
+    """A run that cannot be exported, or a bundle folder that already exists."""
+
+
+def file_sha256(path: Path) -> str:
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            h.update(block)
+    return h.hexdigest()
+
+
+def default_version() -> str:
+    """A version label from the UTC time, e.g. ``2026.12.14-093015``."""
+    return time.strftime("%Y.%m.%d-%H%M%S", time.gmtime())
+
+
+def export_onnx(module: torch.nn.Module, example: torch.Tensor, path: Path, input_name: str,
+                output_name: str) -> Path:
+    """Export ``module`` (eval mode) to ``path`` with a dynamic batch axis on its input and output."""
+    module.eval()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the legacy exporter's deprecation notice
+        torch.onnx.export(module, (example,), str(path), dynamo=False, opset_version=ONNX_OPSET,
+                          input_names=[input_name], output_names=[output_name],
+                          dynamic_axes={input_name: {0: "N"}, output_name: {0: "N"}})
+    return path
+
+
+def write_onnx_files(models: dict[str, torch.nn.Module], folder: Path) -> list[Path]:
+    """encoder / classifier / regressor / decoder .onnx of trained models in ``folder``."""
+    image = torch.zeros((2, 1, 220, 220))
+    latent = torch.zeros((2, 2048))
+    cae = models["cae"]
+    return [export_onnx(cae.encoder, image, folder / "encoder.onnx", "image", "latent"),
+            export_onnx(models["classifier"], latent, folder / "classifier.onnx", "latent", "logits"),
+            export_onnx(models["regressor"], latent, folder / "regressor.onnx", "latent", "kappa"),
+            export_onnx(cae.decoder, latent, folder / "decoder.onnx", "latent", "reconstruction")]
+
+
+def quantize_heads(folder: Path) -> None:
+    """Replace classifier.onnx and regressor.onnx by their dynamic int8 quantisation (MatMul/Gemm)."""
+    from onnxruntime.quantization import QuantType, quantize_dynamic
+
+    root = logging.getLogger()
+    level = root.level
+    root.setLevel(logging.ERROR)  # the quantiser logs a line per tensor on the root logger
+    try:
+        for name in ("classifier.onnx", "regressor.onnx"):
+            src = folder / name
+            tmp = folder / f".{name}.int8"
+            quantize_dynamic(str(src), str(tmp), op_types_to_quantize=["MatMul", "Gemm"],
+                             weight_type=QuantType.QInt8)
+            tmp.replace(src)
+    finally:
+        root.setLevel(level)
+
+
+def graph_to_float16(src: Path, dst: Path) -> None:
+    """Copy graph.npz with ``FLOAT16_ARRAYS`` stored as float16 (the loader reads them as float64)."""
+    with np.load(src, allow_pickle=False) as z:
+        arrays = {k: (z[k].astype(np.float16) if k in FLOAT16_ARRAYS else z[k]) for k in z.files}
+    with open(dst, "wb") as f:
+        np.savez_compressed(f, **arrays)  # type: ignore[arg-type]
+
+
+def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
+              config: dict[str, Any], log: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
+    data = config["data"]
+    stages = log.get("stages", {})
+    return {
+        "format_version": FORMAT_VERSION, "category": category, "version": version,
+        "created_at": time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()),
+        "input": {"height": 220, "width": 220, "channels": 1, "dtype": "float32", "layout": "NCHW",
+                  "normalisation": {"preprocess": "service.imaging.preprocess.preprocess",
+                                    "to_input": "service.imaging.preprocess.to_network_input",
+                                    "formula": "x / 127.5 - 1", "range": [-1.0, 1.0]}},
+        "graph": {"nodes": K, "ffd_grid": [4, 4, 4], "symmetric": True, "file": "graph.npz",
+                  "source_sha256": data["graph_sha256"], "float16": bool(options.get("graph_float16"))},
+        "signatures": {
+            "encoder.onnx": {"inputs": {"image": ["N", 1, 220, 220]}, "outputs": {"latent": ["N", 2048]}},
+            "classifier.onnx": {"inputs": {"latent": ["N", 2048]}, "outputs": {"logits": ["N", K]}},
+            "regressor.onnx": {"inputs": {"latent": ["N", 2048]}, "outputs": {"kappa": ["N", 96 + K]}},
+            "decoder.onnx": {"inputs": {"latent": ["N", 2048]}, "outputs": {"reconstruction": ["N", 1, 220, 220]}},
+        },
+        "files": files,
+        "metrics": metrics,
+        "training": {"preset": config["train"]["preset"], "seed": config["train"]["seed"],
+                     "data_size": data["count"], "train_size": data["train"], "test_size": data["test"],
+                     "data_path": data["path"], "config": config["train"],
+                     "seconds": {s: stages.get(s, {}).get("seconds") for s in ("cae", "classifier", "regressor")}},
+        "software": config.get("software", {}) | software_versions(),
+        "size_options": options,
+    }
+
+
+def _relative_changes(reference: dict[str, Any], shipped: dict[str, Any]) -> dict[str, float]:
+    out = {}
+    pairs = [(k, reference.get(k), shipped.get(k)) for k in COMPARED]
+    for b in ("template", "template_ffd"):
+        for k in ("dist3d", "iou"):
+            pairs.append((f"baselines.{b}.{k}", reference["baselines"][b][k], shipped["baselines"][b][k]))
+    for name, r, s in pairs:
+        if isinstance(r, (int, float)) and isinstance(s, (int, float)):
+            out[name] = abs(s - r) / abs(r) if r else abs(s - r)
+    return out
+
+
+def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
+                  version: str | None = None, quantize: bool = False, graph_float16: bool = False,
+                  settings: Any = None, progress: bool = True) -> tuple[Path, Any]:
+    """Export the run in ``run_dir`` to ``root/<category>/<version>``; returns (bundle, Evaluation).
+
+    data : the data set to evaluate on (default: the run's); graph : the graph.npz the data set was
+    made from (default: the one the run recorded; its sha256 must match the data set's).
+    settings : ``training.evaluate.EvalSettings``.
+    """
+    from training.evaluate import EvalSettings, evaluate_bundle
+
+    settings = settings or EvalSettings()
+    models, config = load_weights(run_dir)
+    run_dir = Path(run_dir)
+    log = json.loads((run_dir / "log.json").read_text())
+    data_info = config["data"]
+    category, K = data_info["category"], int(data_info["nodes"])
+    graph_path = Path(graph or config.get("graph") or "")
+    if not graph_path.is_file():
+        raise ExportError(f"{run_dir}: no graph.npz recorded or found ({graph_path}); pass --graph")
+    if file_sha256(graph_path) != data_info["graph_sha256"]:
+        raise ExportError(f"{graph_path} is not the graph the training data was made from (sha256 differs)")
+    version = version or default_version()
+    target = Path(root) / category / version
+    if target.exists():
+        raise ExportError(f"{target} already exists; a version never changes (choose another --version)")
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
+    try:
+        write_onnx_files(models, staging)
+        shutil.copyfile(graph_path, staging / "graph.npz")
+        write_json(staging / "training.json", {"config": config, "log": log})
+        options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
+
+        def finish(metrics: dict[str, Any]) -> None:
+            files = {p.name: file_sha256(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
+            write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
+                                                            metrics=metrics, config=config, log=log,
+                                                            options=options))
+
+        finish({})
+        data_dir = Path(data or data_info["path"])
+        evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
+        if quantize or graph_float16:
+            reference = evaluation.metrics
+            if quantize:
+                quantize_heads(staging)
+            if graph_float16:
+                graph_to_float16(graph_path, staging / "graph.npz")
+            finish({})
+            evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
+            changes = _relative_changes(reference, evaluation.metrics)
+            options |= {"reference_metrics": reference, "relative_change": changes, "tolerance": TOLERANCE,
+                        "within_tolerance": all(v <= TOLERANCE for v in changes.values())}
+        options["eval_settings"] = asdict(settings)
+        finish(evaluation.metrics)
+        staging.rename(target)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    evaluation.bundle = target
+    evaluation.manifest = json.loads((target / "manifest.json").read_text())
+    return target, evaluation

@@ -1,0 +1,68 @@
+"""The convolutional autoencoder of paper section 3.3.
+
+Encoder: three convolutions, 8 / 16 / 32 kernels of size 5 / 3 / 3, stride 3, no padding, each
+followed by ReLU: (N, 1, 220, 220) -> (N, 8, 72, 72) -> (N, 16, 24, 24) -> (N, 32, 8, 8), flattened
+to the latent z (N, 2048) (channel-major, ``torch.flatten`` order).
+
+Decoder: three transposed convolutions, 16 / 8 / 1 kernels of size 3 / 3 / 5, stride 3:
+8 -> (8 - 1) 3 + 3 = 24 -> (24 - 1) 3 + 3 = 72 -> (72 - 1) 3 + 5 = 218, so the last layer has
+``output_padding=2`` to land on 220 (the paper's 220^2; output padding adds rows and columns at the
+bottom and right, which only their bias and the last input row and column reach). ReLU after the
+first two, Tanh after the last: the output is in [-1, 1], the range of
+``service.imaging.preprocess.to_network_input``.
+"""
+from __future__ import annotations
+
+import torch
+from torch import nn
+
+IMAGE_SIZE = 220
+LATENT_SHAPE = (32, 8, 8)
+LATENT_SIZE = 32 * 8 * 8  # 2048
+
+
+class Encoder(nn.Module):
+    """image (N, 1, 220, 220) float32 in [-1, 1] -> latent (N, 2048) float32, non-negative."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.features = nn.Sequential(
+            nn.Conv2d(1, 8, kernel_size=5, stride=3), nn.ReLU(),
+            nn.Conv2d(8, 16, kernel_size=3, stride=3), nn.ReLU(),
+            nn.Conv2d(16, 32, kernel_size=3, stride=3), nn.ReLU(),
+        )
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        return torch.flatten(self.features(image), start_dim=1)
+
+
+class Decoder(nn.Module):
+    """latent (N, 2048) -> image (N, 1, 220, 220) in [-1, 1]."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.layers = nn.Sequential(
+            nn.ConvTranspose2d(32, 16, kernel_size=3, stride=3), nn.ReLU(),
+            nn.ConvTranspose2d(16, 8, kernel_size=3, stride=3), nn.ReLU(),
+            nn.ConvTranspose2d(8, 1, kernel_size=5, stride=3, output_padding=2), nn.Tanh(),
+        )
+
+    def forward(self, latent: torch.Tensor) -> torch.Tensor:
+        return self.layers(latent.reshape(-1, *LATENT_SHAPE))
+
+
+class ConvAutoencoder(nn.Module):
+    """Encoder and decoder; ``forward`` returns the reconstruction (N, 1, 220, 220)."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.encoder = Encoder()
+        self.decoder = Decoder()
+
+    def forward(self, image: torch.Tensor) -> torch.Tensor:
+        return self.decoder(self.encoder(image))
+
+
+def build_cae() -> ConvAutoencoder:
+    """The paper's autoencoder, PyTorch's default initialisation (seed torch before calling)."""
+    return ConvAutoencoder()

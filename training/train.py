@@ -1,0 +1,348 @@
+"""Train the autoencoder, then both heads on its frozen latents (paper sections 3.3-3.5, 4.5).
+
+Stages, in order: ``cae`` (MSE, Adam 1e-3, weight decay 1e-5), the latents of the train and test
+splits computed once with the frozen encoder, ``classifier`` (multi-label soft margin on the
+one-hot node index, Adam 1e-3) and ``regressor`` (MSE on kappa, Adam 1e-3). Each epoch also
+measures the loss on the test split, for the curves only (nothing is selected on it).
+
+A run folder holds:
+
+- ``config.json``: the ``TrainConfig``, the data set (path, identity, split sizes), the graph path
+  and the software versions, written before the first epoch;
+- ``log.json``: per stage the epochs' ``train_loss``, ``test_loss`` (the classifier also
+  ``test_accuracy``), their seconds and the stage's total, rewritten after every epoch;
+- ``checkpoint.pt``: everything needed to resume (weights, the current stage's optimizer, the
+  log), written atomically at most every ``checkpoint_seconds`` and at the end of each stage;
+- ``weights.pt``: the final weights with the config, written last (its presence means done).
+
+The same data, config and seed give the same weights whether or not the run was interrupted:
+models are initialised from ``seed`` and each epoch shuffles from its own generator.
+"""
+from __future__ import annotations
+
+import json
+import os
+import platform
+import sys
+import tempfile
+import time
+import zlib
+from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import torch
+
+from service.errors import Image2MeshError
+from training.data.dataset import Dataset, load_dataset
+from training.engine import autoencoder_loss, encode, head_loss, train_autoencoder_epoch, train_head_epoch
+from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor
+
+STAGES = ("cae", "classifier", "regressor")
+CONFIG, LOG, CHECKPOINT, WEIGHTS = "config.json", "log.json", "checkpoint.pt", "weights.pt"
+
+
+class TrainError(Image2MeshError):
+    """A run folder or data set that training cannot use."""
+
+
+def default_threads() -> int:
+    """Intra-op threads: 1. The layers are small, and on the shared 2-core machine (other jobs
+    running) two threads made a CAE step 4x slower, waiting on each other; on an idle machine
+    ``threads=2`` is worth trying (it changes nothing but the speed)."""
+    return 1
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Everything that decides the weights (plus ``threads`` and ``checkpoint_seconds``, which don't)."""
+
+    preset: str = "standard"
+    seed: int = 0
+    cae_epochs: int = 25
+    classifier_epochs: int = 200
+    regressor_epochs: int = 80
+    cae_batch_size: int = 32
+    head_batch_size: int = 64
+    learning_rate: float = 1e-3
+    cae_weight_decay: float = 1e-5
+    classifier_loss: str = "multilabel_soft_margin"
+    latent_norm: bool = False  # beyond the paper: standardise the latent at the heads' input
+    threads: int = 0  # 0: default_threads()
+    checkpoint_seconds: float = 60.0
+
+    def epochs(self, stage: str) -> int:
+        return {"cae": self.cae_epochs, "classifier": self.classifier_epochs, "regressor": self.regressor_epochs}[stage]
+
+    def identity(self) -> dict[str, Any]:
+        """The fields that decide the weights (a resumed run must match them)."""
+        return {k: v for k, v in asdict(self).items() if k not in ("threads", "checkpoint_seconds", "preset")}
+
+
+#: fast: tests and CI (``image2mesh build car --preset fast``, 6 models, end to end: ~1 minute);
+#: standard: shipped bundles, at most 20 minutes of training a category on the 2-core machine
+#: (car, K = 30, 2100 training images, 1 thread, others' jobs running: CAE ~8 s an epoch, the
+#: classifier ~1.5 s, the regressor ~2-4 s; the regressor's test loss is flat after ~60 epochs,
+#: the classifier's accuracy still creeps up at 150); paper: the paper's epochs (section 4.5).
+PRESETS: dict[str, TrainConfig] = {
+    "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
+                        cae_batch_size=16, head_batch_size=32, checkpoint_seconds=30.0),
+    "standard": TrainConfig(preset="standard"),
+    "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
+                         cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
+}
+
+
+def preset(name: str, **overrides: Any) -> TrainConfig:
+    """The named preset with some fields replaced (None values are ignored)."""
+    if name not in PRESETS:
+        raise TrainError(f"unknown preset {name!r}; expected one of {', '.join(PRESETS)}")
+    known = {f.name for f in fields(TrainConfig)}
+    bad = set(overrides) - known
+    if bad:
+        raise TrainError(f"unknown training options {sorted(bad)}")
+    return replace(PRESETS[name], **{k: v for k, v in overrides.items() if v is not None})
+
+
+#: the distributions whose versions every artefact records
+SOFTWARE = ("torch", "numpy", "onnx", "onnxruntime", "scipy", "trimesh", "scikit-learn", "point-cloud-utils",
+            "embreex", "opencv-python-headless", "image2mesh")
+
+
+def software_versions() -> dict[str, str]:
+    """``{"python": ..., distribution: version}`` of what is installed (absent ones left out)."""
+    from importlib import metadata
+
+    out = {"python": platform.python_version()}
+    for name in SOFTWARE:
+        try:
+            out[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            pass
+    return out
+
+
+def write_json(path: Path, obj: Any) -> None:
+    """Write JSON atomically (a temporary file in the same folder, then a rename)."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(json.dumps(obj, indent=2) + "\n")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _save_torch(path: Path, obj: Any) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            torch.save(obj, f)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
+    m = data.manifest
+    return {"path": str(Path(folder).resolve()), "category": m["category"], "nodes": int(m["nodes"]),
+            "graph_sha256": m["graph_sha256"], "seed": m.get("seed"), "count": int(len(data)),
+            "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum())}
+
+
+def build_models(n_nodes: int, latent_norm: bool = False) -> dict[str, torch.nn.Module]:
+    """``{"cae", "classifier", "regressor"}`` freshly initialised (seed torch first)."""
+    return {"cae": build_cae(), "classifier": build_classifier(n_nodes, latent_norm=latent_norm),
+            "regressor": build_regressor(n_nodes, latent_norm=latent_norm)}
+
+
+def _generator(seed: int, stage: str, epoch: int) -> torch.Generator:
+    return torch.Generator().manual_seed(int(zlib.crc32(f"{seed}/{stage}/{epoch}".encode())))
+
+
+class _Run:
+    """The models, optimizers and log of one run folder, and their checkpoint."""
+
+    def __init__(self, out: Path, config: TrainConfig, n_nodes: int) -> None:
+        self.out, self.config = out, config
+        torch.manual_seed(config.seed)
+        self.models = build_models(n_nodes, config.latent_norm)
+        self.log: dict[str, Any] = {"stages": {s: {"epochs": [], "seconds": 0.0, "done": False} for s in STAGES}}
+        self.optimizer: torch.optim.Optimizer | None = None
+        self.last_save = time.monotonic()
+
+    def make_optimizer(self, stage: str) -> torch.optim.Optimizer:
+        decay = self.config.cae_weight_decay if stage == "cae" else 0.0
+        return torch.optim.Adam(self.models[stage].parameters(), lr=self.config.learning_rate, weight_decay=decay)
+
+    def state(self, stage: str) -> dict[str, Any]:
+        return {"config": asdict(self.config), "stage": stage, "log": self.log,
+                "models": {k: m.state_dict() for k, m in self.models.items()},
+                "optimizer": self.optimizer.state_dict() if self.optimizer is not None else None}
+
+    def save(self, stage: str, force: bool = False) -> None:
+        if force or time.monotonic() - self.last_save >= self.config.checkpoint_seconds:
+            _save_torch(self.out / CHECKPOINT, self.state(stage))
+            self.last_save = time.monotonic()
+
+    def resume(self) -> str | None:
+        """Load the checkpoint if there is one; returns its stage."""
+        path = self.out / CHECKPOINT
+        if not path.exists():
+            return None
+        ck = torch.load(path, map_location="cpu", weights_only=True)
+        saved = TrainConfig(**ck["config"])
+        if saved.identity() != self.config.identity():
+            raise TrainError(f"{self.out} holds a run with other settings ({CHECKPOINT}); "
+                             "use --restart or another --out")
+        for k, m in self.models.items():
+            m.load_state_dict(ck["models"][k])
+        self.log = ck["log"]
+        self.optimizer = None
+        if ck["optimizer"] is not None:
+            self.optimizer = self.make_optimizer(ck["stage"])
+            self.optimizer.load_state_dict(ck["optimizer"])
+        return str(ck["stage"])
+
+
+def _bar(desc: str, total: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, desc=desc, unit="epoch", file=sys.stderr, dynamic_ncols=True, disable=not enabled,
+                leave=False)
+
+
+def _check_run_folder(out: Path, identity: dict[str, Any], config: TrainConfig, restart: bool) -> bool:
+    """Whether ``out`` already holds this very run, finished; TrainError when it holds another."""
+    if restart:
+        for name in (CHECKPOINT, WEIGHTS, LOG, CONFIG):
+            (out / name).unlink(missing_ok=True)
+    if (out / CONFIG).exists():
+        old = json.loads((out / CONFIG).read_text()).get("data", {})
+        if (old.get("graph_sha256"), old.get("count")) != (identity["graph_sha256"], identity["count"]):
+            raise TrainError(f"{out} holds a run on another data set; use --restart or another --out")
+    if not (out / WEIGHTS).exists():
+        return False
+    saved = torch.load(out / WEIGHTS, map_location="cpu", weights_only=True)
+    if TrainConfig(**saved["config"]).identity() != config.identity():
+        raise TrainError(f"{out} holds a finished run with other settings; use --restart or another --out")
+    return True
+
+
+def _epoch_done(run: _Run, stage: str, entry: dict[str, Any]) -> None:
+    log = run.log["stages"][stage]
+    log["epochs"].append(entry)
+    log["seconds"] = round(log["seconds"] + entry["seconds"], 3)
+    write_json(run.out / LOG, run.log)
+    run.save(stage)
+
+
+def _train_cae(run: _Run, train_set: Dataset, test_set: Dataset, resumed: str | None, progress: bool) -> None:
+    config, cae, stage_log = run.config, run.models["cae"], run.log["stages"]["cae"]
+    if resumed != "cae" or run.optimizer is None:
+        run.optimizer = run.make_optimizer("cae")
+    with _bar("cae", config.cae_epochs, progress) as bar:
+        bar.update(len(stage_log["epochs"]))
+        for epoch in range(len(stage_log["epochs"]) + 1, config.cae_epochs + 1):
+            t0 = time.perf_counter()
+            loss = train_autoencoder_epoch(cae, train_set.images, run.optimizer, config.cae_batch_size,
+                                           _generator(config.seed, "cae", epoch))
+            test = autoencoder_loss(cae, test_set.images) if len(test_set) else float("nan")
+            _epoch_done(run, "cae", {"epoch": epoch, "train_loss": loss, "test_loss": test,
+                                     "seconds": round(time.perf_counter() - t0, 3)})
+            bar.set_postfix(train=f"{loss:.4f}", test=f"{test:.4f}")
+            bar.update(1)
+
+
+def _train_head(run: _Run, stage: str, loss_fn: torch.nn.Module, z: tuple[torch.Tensor, torch.Tensor],
+                y: tuple[torch.Tensor, torch.Tensor], resumed: str | None, progress: bool) -> None:
+    config, head, stage_log = run.config, run.models[stage], run.log["stages"][stage]
+    if resumed != stage or run.optimizer is None:
+        run.optimizer = run.make_optimizer(stage)
+    with _bar(stage, config.epochs(stage), progress) as bar:
+        bar.update(len(stage_log["epochs"]))
+        for epoch in range(len(stage_log["epochs"]) + 1, config.epochs(stage) + 1):
+            t0 = time.perf_counter()
+            loss = train_head_epoch(head, loss_fn, z[0], y[0], run.optimizer, config.head_batch_size,
+                                    _generator(config.seed, stage, epoch))
+            test, outputs = head_loss(head, loss_fn, z[1], y[1])
+            entry = {"epoch": epoch, "train_loss": loss, "test_loss": test}
+            if stage == "classifier" and len(z[1]):
+                entry["test_accuracy"] = float((outputs.argmax(1) == y[1]).float().mean())
+            entry["seconds"] = round(time.perf_counter() - t0, 3)
+            _epoch_done(run, stage, entry)
+            bar.set_postfix(train=f"{loss:.4f}", test=f"{test:.4f}")
+            bar.update(1)
+
+
+def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None = None, restart: bool = False,
+          progress: bool = True) -> dict[str, Any]:
+    """Train (or resume) a run in ``out`` on the data set in ``data_dir``; returns the log.
+
+    ``graph`` (the graph.npz the data set was made from) is only recorded, for the export;
+    default: the path in the data set's manifest. Raises TrainError when ``out`` holds a
+    different run (unless ``restart``).
+    """
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    data = load_dataset(Path(data_dir))
+    train_set, test_set = data.train(), data.test()
+    if len(train_set) == 0:
+        raise TrainError(f"{data_dir}: the data set has no training samples")
+    identity = _data_identity(data, Path(data_dir))
+    if _check_run_folder(out, identity, config, restart):
+        return json.loads((out / LOG).read_text())
+    threads = config.threads or default_threads()
+    torch.set_num_threads(threads)
+    run = _Run(out, config, identity["nodes"])
+    resumed = run.resume()  # raises before anything is written when the checkpoint is another run's
+    graph_path = str(Path(graph).resolve()) if graph else data.manifest.get("graph_path")
+    write_json(out / CONFIG, {"train": asdict(config) | {"threads": threads}, "data": identity, "graph": graph_path,
+                              "software": software_versions()})
+    t_start = time.perf_counter()
+    if not run.log["stages"]["cae"]["done"]:
+        _train_cae(run, train_set, test_set, resumed, progress)
+        run.log["stages"]["cae"]["done"] = True
+        run.optimizer = None
+        run.save("classifier", force=True)
+    t0 = time.perf_counter()
+    encoder = run.models["cae"].encoder
+    z = (encode(encoder, train_set.images), encode(encoder, test_set.images))
+    run.log["latent_seconds"] = round(time.perf_counter() - t0, 3)
+    if config.latent_norm:  # the same statistics on a resume: the same encoder, the same images
+        for stage in ("classifier", "regressor"):
+            if not run.log["stages"][stage]["done"]:
+                run.models[stage].norm.fit(z[0])
+    targets = {"classifier": (torch.from_numpy(train_set.index.astype(np.int64)),
+                              torch.from_numpy(test_set.index.astype(np.int64))),
+               "regressor": (torch.from_numpy(train_set.kappa.astype(np.float32)),
+                             torch.from_numpy(test_set.kappa.astype(np.float32)))}
+    losses = {"classifier": build_classifier_loss(config.classifier_loss), "regressor": torch.nn.MSELoss()}
+    for stage, following in (("classifier", "regressor"), ("regressor", "done")):
+        if not run.log["stages"][stage]["done"]:
+            _train_head(run, stage, losses[stage], z, targets[stage], resumed, progress)
+            run.log["stages"][stage]["done"] = True
+            run.optimizer = None
+            run.save(following, force=True)
+    run.log["seconds_this_session"] = round(time.perf_counter() - t_start, 3)
+    write_json(out / LOG, run.log)
+    _save_torch(out / WEIGHTS, {"config": asdict(config), "n_nodes": identity["nodes"],
+                                "models": {k: m.state_dict() for k, m in run.models.items()}})
+    return run.log
+
+
+def load_weights(run_dir: Path) -> tuple[dict[str, torch.nn.Module], dict[str, Any]]:
+    """The trained models of a finished run (eval mode) and its config.json."""
+    run_dir = Path(run_dir)
+    if not (run_dir / WEIGHTS).exists():
+        raise TrainError(f"{run_dir}: no {WEIGHTS}; has the run finished? (run image2mesh train again to resume)")
+    saved = torch.load(run_dir / WEIGHTS, map_location="cpu", weights_only=True)
+    models = build_models(int(saved["n_nodes"]), bool(saved["config"].get("latent_norm", False)))
+    for k, m in models.items():
+        m.load_state_dict(saved["models"][k])
+        m.eval()
+    return models, json.loads((run_dir / CONFIG).read_text())
