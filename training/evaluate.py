@@ -307,6 +307,9 @@ def plot_curves(log: dict[str, Any], path: Path) -> Path | None:
         ax.plot(x, [e["train_loss"] for e in epochs], label="train")
         ax.plot(x, [e["test_loss"] for e in epochs], label="test")
         ax.set_yscale("log")
+        later = [v for e in epochs[1:] for v in (e["train_loss"], e["test_loss"]) if np.isfinite(v) and v > 0]
+        if later:  # the first epoch's loss (from the initial weights) would squash the rest
+            ax.set_ylim(min(later) / 1.2, max(later) * 1.5)
         ax.set_xlabel("epoch")
         ax.set_title(titles[stage])
         if stage == "classifier" and epochs and "test_accuracy" in epochs[0]:
@@ -403,14 +406,15 @@ def _size_section(manifest: dict[str, Any]) -> list[str]:
              f"in float16: {'yes' if opts.get('graph_float16') else 'no'}. The unchanged export was evaluated on the "
              f"same samples first. **All metrics within {100 * opts['tolerance']:.0f} % of it: "
              f"{'yes' if opts['within_tolerance'] else 'NO'}.**", "",
-             "| metric | unchanged | shipped | relative change |", "|---|---|---|---|"]
+             "| metric | unchanged | shipped | change | relative change |", "|---|---|---|---|---|"]
     shipped = manifest.get("metrics", {})
     for name, change in changes.items():
         def get(m: dict, key: str = name) -> Any:
             for part in key.split("."):
                 m = m.get(part, {}) if isinstance(m, dict) else {}
             return m
-        lines.append(f"| {name} | {get(ref):.5g} | {get(shipped):.5g} | {100 * change:.2f} % |")
+        lines.append(f"| {name} | {get(ref):.5g} | {get(shipped):.5g} | {get(shipped) - get(ref):+.3g} | "
+                     f"{100 * change:.2f} % |")
     return [*lines, ""]
 
 

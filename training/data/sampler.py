@@ -6,13 +6,21 @@
   category differ). One mixture per category, not per node: a node has only K - 1 fits, too few
   for a 96-dimensional density, while the lattices of canonical models are alike enough to share
   displacements. Draws are clipped to the range of the fitted dPs, so the tails of the mixture
-  cannot produce a deformation larger than any seen between two real models.
+  cannot produce a deformation larger than any seen between two real models, and scaled by
+  ``dp_scale`` (0.35): a whole pairwise dP turns node c into another model, which makes the index
+  c invisible in the picture.
 - alpha: the paper fits a normal to the alphas of real reconstructions on PASCAL3D+; there are no
   such reconstructions here, so the prior is a documented sparse Dirichlet instead of a fit:
   each neighbour in Omega_c is active with probability ``p_neighbour``; the weights over
   {c} + active neighbours are Dirichlet with concentration ``node_concentration`` for c and
-  ``neighbour_concentration`` for each neighbour (convex: the blend stays between real shapes,
-  with c dominant on average). Weights outside Omega_c + {c} are zero; they sum to 1.
+  ``neighbour_concentration`` for each neighbour (convex: the blend stays between real shapes).
+  Weights outside Omega_c + {c} are zero; they sum to 1.
+
+Why these defaults: the index must stay recoverable from the picture. Measured on the built-in
+car graph (K = 30, 80 samples each, nearest undeformed node by two-sided surface distance equal
+to c): 21 % with (node 3, p 0.5, dp_scale 1.0), 56 % with (8, 0.3, 0.5), 78 % with
+(12, 0.3, 0.35), the defaults; a first standard car model trained on the first setting reached
+13 % index accuracy.
 
 Every sample draws from its own generator (``sample_rng(seed, sample_id)``), so a sample does not
 depend on how the set is split into shards or workers.
@@ -32,9 +40,9 @@ from service.geometry.graph import CategoryGraph
 class SamplerSettings:
     gmm_components: int = 4
     gmm_reg_covar: float = 1e-5
-    dp_scale: float = 1.0
-    p_neighbour: float = 0.5
-    node_concentration: float = 3.0
+    dp_scale: float = 0.35
+    p_neighbour: float = 0.3
+    node_concentration: float = 12.0
     neighbour_concentration: float = 1.0
 
 
