@@ -110,6 +110,7 @@ def _write_shard(shard: int) -> dict:
         with os.fdopen(fd, "wb") as f:
             np.savez_compressed(f, images=images, index=index, kappa=kappa, view=views, sample_id=ids.astype(np.int64),
                                 split=split[ids])
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)

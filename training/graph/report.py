@@ -108,6 +108,7 @@ def plot_graph(graph: CategoryGraph, path: Path, thumb: int = 96) -> Path:
     os.close(fd)
     try:
         fig.savefig(tmp, format="png", bbox_inches="tight")
+        os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, path)
     finally:
         plt.close(fig)

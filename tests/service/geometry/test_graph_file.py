@@ -40,3 +40,8 @@ def test_load_refuses_foreign_and_incomplete_files(tmp_path):
     np.savez(partial, names=np.array(["a"]))
     with pytest.raises(GraphError, match="lacks"):
         load_graph(partial)
+
+
+def test_saved_graph_is_readable_by_others(tmp_path):
+    path = save_graph(random_graph(K=2), tmp_path / "graph.npz")
+    assert path.stat().st_mode & 0o044 == 0o044
