@@ -78,7 +78,8 @@ def cmd_data(args: argparse.Namespace) -> int:
     from training.data.write import DataSettings, write_dataset
 
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
-    settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size)
+    settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
+                            backgrounds=args.backgrounds)
     from tqdm import tqdm
 
     with tqdm(total=args.count, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
@@ -149,6 +150,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
     d.add_argument("--shard-size", type=int, default=500)
+    d.add_argument("--backgrounds", type=float, default=0.0,
+                   help="fraction of samples put on random clutter and cut out by GrabCut (default 0)")
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
 

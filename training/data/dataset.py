@@ -13,6 +13,8 @@ split {train, test}, shards [{file, count, sha256}].
 ``view``        (n, 4) float32          azimuth, elevation, distance, fov of the camera
 ``sample_id``   (n,) int64              0..count-1
 ``split``       (n,) uint8              0 train (70 %), 1 test (30 %), fixed by the seed
+``background``  (n,) uint8              0 on white; 1 on clutter cut out by GrabCut; 2 on clutter
+                                        GrabCut lost, cut out by the renderer's mask
 ==============  ======================  ===========================================================
 
 A sample's ground-truth mesh is ``reconstruct(load_graph(graph.npz), index, kappa).final``.
@@ -29,7 +31,7 @@ from service.errors import Image2MeshError
 
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
-FIELDS = ("images", "index", "kappa", "view", "sample_id", "split")
+FIELDS = ("images", "index", "kappa", "view", "sample_id", "split", "background")
 
 
 def shard_name(shard: int) -> str:
@@ -44,6 +46,7 @@ class Dataset:
     view: np.ndarray
     sample_id: np.ndarray
     split: np.ndarray
+    background: np.ndarray
     manifest: dict
 
     def __len__(self) -> int:
@@ -72,7 +75,8 @@ def load_dataset(folder: Path) -> Dataset:
     for shard in manifest["shards"]:
         with np.load(folder / shard["file"], allow_pickle=False) as z:
             for f in FIELDS:
-                parts[f].append(z[f])
+                # sets written before the background option have no such array: all on white
+                parts[f].append(z[f] if f in z.files else np.zeros(len(z["index"]), np.uint8))
     arrays = {f: np.concatenate(v) for f, v in parts.items()}
     order = np.argsort(arrays["sample_id"], kind="stable")
     return Dataset(**{f: a[order] for f, a in arrays.items()}, manifest=manifest)

@@ -7,6 +7,12 @@ white background, 256 x 192 as in the paper) from a random viewpoint of the cate
 exactly what the service does to the same picture sent with ``background=none`` (object pixels
 are at most 204, so the white-level mask equals the renderer's object mask).
 
+With ``backgrounds > 0``, that fraction of the samples (chosen by their own generator) is put on
+a random cluttered background (``random_background``: a grey gradient, low-frequency noise and a
+few rectangles) and cut out again by the service's own GrabCut (``remove_background(...,
+"grabcut")``) before ``preprocess``, so the networks also learn from the masks GrabCut really
+produces on a photo, not only from perfect ones.
+
 Shards of ``shard_size`` samples are written by worker processes, each to a temporary file then
 renamed; the manifest comes last. Rerunning with the same graph, seed and count keeps the shards
 already complete (checked by their sha256) and writes only the missing ones, so an interrupted
@@ -31,6 +37,7 @@ from threadpoolctl import threadpool_limits
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
+from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
 
 from . import sampler
@@ -48,6 +55,7 @@ DEFAULT_ELEVATION = (0.0, 30.0)
 DISTANCE = (1.9, 2.6)
 FOV = 30.0
 TEST_FRACTION = 0.3
+MIN_CUTOUT_IOU = 0.5  # a GrabCut mask this far from the object's counts as lost
 
 
 class DatasetError(Image2MeshError):
@@ -59,6 +67,7 @@ class DataSettings:
     count: int = 5000
     seed: int = 0
     shard_size: int = 500
+    backgrounds: float = 0.0  # fraction of samples on a random background, cut out by GrabCut
     sampler: sampler.SamplerSettings = field(default_factory=sampler.SamplerSettings)
 
 
@@ -66,6 +75,22 @@ def sample_view(category: str, rng: np.random.Generator) -> View:
     lo, hi = VIEW_RANGES.get(category, DEFAULT_ELEVATION)
     return View(azimuth=float(rng.uniform(0, 360)), elevation=float(rng.uniform(lo, hi)),
                 distance=float(rng.uniform(*DISTANCE)), fov=FOV)
+
+
+def random_background(rng: np.random.Generator, height: int, width: int) -> np.ndarray:
+    """(height, width) uint8 clutter: a grey gradient, smooth noise and a few rectangles."""
+    import cv2
+
+    a, b = rng.uniform(40, 235, 2)
+    ramp = np.linspace(0.0, 1.0, width)[None, :] if rng.random() < 0.5 else np.linspace(0.0, 1.0, height)[:, None]
+    img = np.broadcast_to(a + (b - a) * ramp, (height, width)).astype(np.float64)
+    coarse = rng.normal(0, rng.uniform(5, 35), (rng.integers(3, 9), rng.integers(3, 9)))
+    img = img + cv2.resize(coarse, (width, height), interpolation=cv2.INTER_CUBIC)
+    for _ in range(int(rng.integers(0, 4))):
+        y0, x0 = int(rng.integers(0, height - 8)), int(rng.integers(0, width - 8))
+        y1, x1 = y0 + int(rng.integers(8, height // 2)), x0 + int(rng.integers(8, width // 2))
+        img[y0:y1, x0:x1] = rng.uniform(30, 250)
+    return np.clip(img, 0, 255).astype(np.uint8)
 
 
 def test_split(count: int, seed: int) -> np.ndarray:
@@ -77,15 +102,25 @@ def test_split(count: int, seed: int) -> np.ndarray:
 
 
 def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settings: DataSettings,
-                  sample_id: int) -> tuple[int, np.ndarray, np.ndarray, View]:
-    """(c, kappa (96 + K,), image (220, 220) uint8, view) of one sample."""
+                  sample_id: int) -> tuple[int, np.ndarray, np.ndarray, View, int]:
+    """(c, kappa (96 + K,), image (220, 220) uint8, view, background) of one sample; background:
+    0 on white, 1 on clutter cut out by GrabCut, 2 on clutter that GrabCut lost (cut out by the
+    renderer's mask instead)."""
     rng = sampler.sample_rng(settings.seed, sample_id)
     node, kappa = sampler.sample_parameters(graph, prior, settings.sampler, rng)
     view = sample_view(graph.category, rng)
     rec = reconstruct(graph, node, kappa)
     mesh = trimesh.Trimesh(rec.final, rec.faces, process=False)
-    image = MeshRenderer(mesh, width=DEFAULT_WIDTH, height=DEFAULT_HEIGHT).render(view)
-    return node, kappa, preprocess(image), view
+    image, mask = MeshRenderer(mesh, width=DEFAULT_WIDTH, height=DEFAULT_HEIGHT).render(view, return_mask=True)
+    cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
+    if not cluttered:
+        return node, kappa, preprocess(image), view, 0
+    photo = np.where(mask, image, random_background(rng, *image.shape))
+    cut = remove_background(photo, "grabcut")
+    if cut.mask is None or (cut.mask & mask).sum() < MIN_CUTOUT_IOU * (cut.mask | mask).sum():
+        # GrabCut lost the object: a picture of clutter labelled as a shape teaches nothing
+        return node, kappa, preprocess(photo, mask), view, 2
+    return node, kappa, preprocess(cut.image, cut.mask), view, 1
 
 
 # Set in the parent before the workers fork; read-only in the workers.
@@ -100,16 +135,17 @@ def _write_shard(shard: int) -> dict:
     index = np.empty(n, np.int64)
     kappa = np.empty((n, 96 + K), np.float32)
     views = np.empty((n, 4), np.float32)
+    background = np.zeros(n, np.uint8)
     with threadpool_limits(1):
         for j, sid in enumerate(ids):
-            index[j], kappa[j], images[j], v = render_sample(graph, prior, settings, int(sid))
+            index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid))
             views[j] = (v.azimuth, v.elevation, v.distance, v.fov)
     path = out / shard_name(shard)
     fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=out)
     try:
         with os.fdopen(fd, "wb") as f:
             np.savez_compressed(f, images=images, index=index, kappa=kappa, view=views, sample_id=ids.astype(np.int64),
-                                split=split[ids])
+                                split=split[ids], background=background)
         os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, path)
     finally:
@@ -128,6 +164,7 @@ def file_sha256(path: Path) -> str:
 def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> dict:
     return {"format_version": FORMAT_VERSION, "category": category, "nodes": K, "graph_sha256": graph_sha,
             "seed": settings.seed, "count": settings.count, "shard_size": settings.shard_size,
+            "backgrounds": settings.backgrounds,
             "sampler": sampler.describe(settings.sampler)}
 
 

@@ -114,7 +114,7 @@ def test_preprocessing_of_the_png_equals_the_set(graph_path):
     buf = io.BytesIO()
     Image.fromarray(image).save(buf, format="PNG")
     served = preprocess(np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("L")))
-    _, _, stored, _ = render_sample(g, prior, SMALL, 3)
+    _, _, stored, _, _ = render_sample(g, prior, SMALL, 3)
     np.testing.assert_array_equal(served, stored)
 
 
@@ -134,3 +134,19 @@ def test_contact_sheet_of_samples(dataset_dir, tmp_path):
     path = sample_sheet(dataset_dir, tmp_path / "samples.png", count=12)
     with Image.open(path) as im:
         assert im.size[0] == 6 * 220 and np.asarray(im).min() < 100
+
+
+def test_random_backgrounds_are_cut_out_by_grabcut(graph_path, tmp_path):
+    from dataclasses import replace
+
+    write_dataset(graph_path, tmp_path / "clean", replace(SMALL, count=6, shard_size=6), workers=1)
+    write_dataset(graph_path, tmp_path / "clutter", replace(SMALL, count=6, shard_size=6, backgrounds=1.0), workers=1)
+    clean, clutter = load_dataset(tmp_path / "clean"), load_dataset(tmp_path / "clutter")
+    assert clean.background.sum() == 0 and (clutter.background > 0).all()
+    np.testing.assert_array_equal(clutter.kappa, clean.kappa)  # same shapes and views, other pictures
+    ious = []
+    for a, b in zip(clean.images, clutter.images, strict=True):
+        assert (b[0] == 255).mean() > 0.9 and (b[:, 0] == 255).mean() > 0.9  # the clutter is gone
+        fa, fb = a < 250, b < 250
+        ious.append((fa & fb).sum() / (fa | fb).sum())
+    assert np.mean(ious) > 0.5
