@@ -23,7 +23,6 @@ paper's Table 1, the paper's numbers beside ours), ``curves.png`` (the training 
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import multiprocessing as mp
 import os
@@ -39,6 +38,7 @@ from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
+from service.registry.bundle import sha256_file
 from training import metrics as M
 from training.data.dataset import Dataset, load_dataset
 
@@ -60,14 +60,6 @@ class EvalSettings:
     workers: int = 1
     batch_size: int = 64
     seed: int = 0
-
-
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def write_json(path: Path, obj: Any) -> Path:
@@ -132,7 +124,7 @@ def ground_truth_graph(bundle: Path, data_manifest: dict[str, Any], gt_graph: Pa
     or the bundle's own, the first that matches."""
     want = data_manifest.get("graph_sha256")
     for candidate in (gt_graph, data_manifest.get("graph_path"), Path(bundle) / "graph.npz"):
-        if candidate and Path(candidate).is_file() and _sha256(Path(candidate)) == want:
+        if candidate and Path(candidate).is_file() and sha256_file(Path(candidate)) == want:
             return Path(candidate)
     raise EvaluationError(f"no graph.npz matching the data set's graph_sha256 {str(want)[:12]}...; pass --graph")
 

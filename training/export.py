@@ -26,7 +26,6 @@ changes and whether all stay within 1 %.
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import logging
 import shutil
@@ -41,6 +40,7 @@ import numpy as np
 import torch
 
 from service.errors import Image2MeshError
+from service.registry.bundle import sha256_file
 from training.train import load_weights, software_versions, write_json
 
 FORMAT_VERSION = 1
@@ -55,14 +55,6 @@ TOLERANCE = 0.01
 
 class ExportError(Image2MeshError):
     """A run that cannot be exported, or a bundle folder that already exists."""
-
-
-def file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 def default_version() -> str:
@@ -181,7 +173,7 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
     graph_path = Path(graph or config.get("graph") or "")
     if not graph_path.is_file():
         raise ExportError(f"{run_dir}: no graph.npz recorded or found ({graph_path}); pass --graph")
-    if file_sha256(graph_path) != data_info["graph_sha256"]:
+    if sha256_file(graph_path) != data_info["graph_sha256"]:
         raise ExportError(f"{graph_path} is not the graph the training data was made from (sha256 differs)")
     version = version or default_version()
     target = Path(root) / category / version
@@ -196,7 +188,7 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
         options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
 
         def finish(metrics: dict[str, Any]) -> None:
-            files = {p.name: file_sha256(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
+            files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
                                                             options=options))

@@ -20,7 +20,6 @@ run resumes. An output folder holding a different set is refused, never overwrit
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import multiprocessing as mp
 import os
@@ -39,6 +38,7 @@ from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
+from service.registry.bundle import sha256_file
 
 from . import sampler
 from .dataset import FORMAT_VERSION, MANIFEST, shard_name
@@ -150,15 +150,7 @@ def _write_shard(shard: int) -> dict:
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
-    return {"file": path.name, "count": int(n), "sha256": file_sha256(path)}
-
-
-def file_sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
+    return {"file": path.name, "count": int(n), "sha256": sha256_file(path)}
 
 
 def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> dict:
@@ -175,7 +167,7 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
         raise DatasetError(f"count must be at least 1, got {settings.count}")
     graph_path = Path(graph_path)
     graph = load_graph(graph_path)
-    graph_sha = file_sha256(graph_path)
+    graph_sha = sha256_file(graph_path)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     identity = _identity(graph_sha, settings, graph.category, graph.n_nodes)
@@ -202,7 +194,7 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
                 ok = False
             if ok:
                 n = int(min(settings.shard_size, settings.count - s * settings.shard_size))
-                done[s] = {"file": p.name, "count": n, "sha256": file_sha256(p)}
+                done[s] = {"file": p.name, "count": n, "sha256": sha256_file(p)}
                 if progress:
                     progress(done[s]["count"])
     todo = [s for s in range(n_shards) if s not in done]
