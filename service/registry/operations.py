@@ -33,7 +33,7 @@ from service.inference.pool import ModelPool
 from service.inference.sessions import SessionConfig
 from service.registry import repository as repo
 from service.registry.bundle import BundleManifest, read_manifest, shipped_bundles, validate_bundle
-from service.registry.orm import Activation, AuditEvent, Version
+from service.registry.orm import Activation, AuditEvent, Category, Version
 from service.registry.store import BundleStore, unpack_archive
 
 log = logging.getLogger(__name__)
@@ -124,25 +124,17 @@ class ModelRegistry:
 
     def versions(self, category: str) -> list[VersionRecord]:
         with self.sessions() as s:
-            c = repo.get_category(s, name=category)
-            if c is None:
-                raise UnknownCategory(category)
+            c = _require_category(s, category)
             return [_version_record(v, c.activation, category) for v in repo.list_versions(s, category=category)]
 
     def version(self, category: str, version: str) -> VersionRecord:
         with self.sessions() as s:
-            c = repo.get_category(s, name=category)
-            if c is None:
-                raise UnknownCategory(category)
-            v = repo.get_version(s, category=category, version=version)
-            if v is None:
-                raise UnknownVersion(category, version)
+            c, v = _require_version(s, category, version)
             return _version_record(v, c.activation, category)
 
     def audit(self, category: str) -> list[AuditRecord]:
         with self.sessions() as s:
-            if repo.get_category(s, name=category) is None:
-                raise UnknownCategory(category)
+            _require_category(s, category)
             return [_audit_record(e) for e in repo.list_audit_events(s, category=category)]
 
     def model(self, category: str) -> LoadedModel:
@@ -238,12 +230,7 @@ class ModelRegistry:
         """Make ``version`` the served one of ``category`` (hot swap)."""
         with self._lock:
             with self.sessions() as s:
-                c = repo.get_category(s, name=category)
-                if c is None:
-                    raise UnknownCategory(category)
-                v = repo.get_version(s, category=category, version=version)
-                if v is None:
-                    raise UnknownVersion(category, version)
+                c, v = _require_version(s, category, version)
                 activation = repo.get_activation(s, category=c)
                 if activation.active_version_id == v.id and self.pool.loaded().get(category) == v.label:
                     s.commit()
@@ -259,9 +246,7 @@ class ModelRegistry:
         """Serve the previously active version again (the two swap places)."""
         with self._lock:
             with self.sessions() as s:
-                c = repo.get_category(s, name=category)
-                if c is None:
-                    raise UnknownCategory(category)
+                c = _require_category(s, category)
                 activation = repo.get_activation(s, category=c)
                 target = activation.previous
                 if target is None:
@@ -277,12 +262,7 @@ class ModelRegistry:
         """Remove a version that is not active, its files and its row."""
         with self._lock:
             with self.sessions() as s:
-                c = repo.get_category(s, name=category)
-                if c is None:
-                    raise UnknownCategory(category)
-                v = repo.get_version(s, category=category, version=version)
-                if v is None:
-                    raise UnknownVersion(category, version)
+                c, v = _require_version(s, category, version)
                 activation = repo.get_activation(s, category=c)
                 if activation.active_version_id == v.id:
                     raise VersionConflict(category, version, "the version is active; activate another one first")
@@ -341,3 +321,20 @@ class ModelRegistry:
                     log.exception("could not load %s/%s", category, label)
             for category in loaded.keys() - wanted.keys():
                 self.pool.remove(category)
+
+
+def _require_category(s: Session, category: str) -> Category:
+    """The category's row; UnknownCategory where there is none."""
+    c = repo.get_category(s, name=category)
+    if c is None:
+        raise UnknownCategory(category)
+    return c
+
+
+def _require_version(s: Session, category: str, version: str) -> tuple[Category, Version]:
+    """The (category, version) rows; UnknownCategory / UnknownVersion where missing."""
+    c = _require_category(s, category)
+    v = repo.get_version(s, category=category, version=version)
+    if v is None:
+        raise UnknownVersion(category, version)
+    return c, v
