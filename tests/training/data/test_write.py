@@ -9,6 +9,8 @@ from PIL import Image
 from service.geometry.frame import to_canonical
 from service.geometry.graph import load_graph, save_graph
 from service.geometry.reconstruct import reconstruct
+from service.imaging.background import remove_background
+from service.imaging.decode import decode_image
 from service.imaging.preprocess import preprocess
 from training.data import sampler
 from training.data.dataset import load_dataset
@@ -113,7 +115,11 @@ def test_preprocessing_of_the_png_equals_the_set(graph_path):
     image = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(view)
     buf = io.BytesIO()
     Image.fromarray(image).save(buf, format="PNG")
-    served = preprocess(np.asarray(Image.open(io.BytesIO(buf.getvalue())).convert("L")))
+    # the service's own decoder, then its background step for background=auto (a white border: none)
+    decoded = decode_image(buf.getvalue(), max_bytes=1 << 24, max_pixels=1 << 24)
+    cut = remove_background(decoded, "auto")
+    assert cut.method == "white-border"
+    served = preprocess(cut.image, cut.mask)
     _, _, stored, _, _ = render_sample(g, prior, SMALL, 3)
     np.testing.assert_array_equal(served, stored)
 
