@@ -38,7 +38,7 @@ from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
-from service.registry.bundle import sha256_file
+from service.registry.digest import sha256_file
 from training import metrics as M
 from training.data.dataset import Dataset, load_dataset
 

@@ -40,7 +40,7 @@ import numpy as np
 import torch
 
 from service.errors import Image2MeshError
-from service.registry.bundle import sha256_file
+from service.registry.digest import sha256_file
 from training.train import load_weights, software_versions, write_json
 
 FORMAT_VERSION = 1

@@ -10,7 +10,8 @@ import onnxruntime as ort
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
 from service.inference.sessions import SessionConfig, create_session
-from service.registry.bundle import CLASSIFIER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest, sha256_file
+from service.registry.bundle import CLASSIFIER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
+from service.registry.digest import sha256_file
 
 
 @dataclass(frozen=True)

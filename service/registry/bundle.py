@@ -13,7 +13,6 @@ runs the checks of a push, in order, and raises ``InvalidBundle`` with every fin
 """
 from __future__ import annotations
 
-import hashlib
 import json
 import re
 from datetime import datetime
@@ -29,6 +28,7 @@ from service.geometry.graph import load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import SIZE, preprocess, to_network_input
 from service.inference.sessions import SessionConfig, create_session
+from service.registry.digest import sha256_file
 
 MANIFEST = "manifest.json"
 ENCODER, CLASSIFIER, REGRESSOR, GRAPH = "encoder.onnx", "classifier.onnx", "regressor.onnx", "graph.npz"
@@ -118,15 +118,6 @@ class BundleManifest(_Open):
     @property
     def n_nodes(self) -> int:
         return self.graph.nodes
-
-
-def sha256_file(path: Path) -> str:
-    """Hex sha256 of the file at ``path``, read in 1 MiB blocks."""
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        while block := f.read(2**20):
-            h.update(block)
-    return h.hexdigest()
 
 
 def read_manifest(folder: Path) -> BundleManifest:

@@ -38,7 +38,7 @@ from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
-from service.registry.bundle import sha256_file
+from service.registry.digest import sha256_file
 
 from . import sampler
 from .dataset import FORMAT_VERSION, MANIFEST, shard_name
