@@ -22,7 +22,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import point_cloud_utils as pcu
-import trimesh
 from scipy.spatial import cKDTree
 
 from service.geometry import ffd
@@ -152,7 +151,3 @@ def correspondence(src: Prepared, dst: Prepared, dP: np.ndarray) -> np.ndarray:
     if src.mirror_map is not None:
         out = 0.5 * (out + out[src.mirror_map] * np.array([-1.0, 1.0, 1.0]))
     return out
-
-
-def as_trimesh(p: Prepared) -> trimesh.Trimesh:
-    return trimesh.Trimesh(p.vertices, p.faces, process=False)
