@@ -22,6 +22,16 @@ to c): 21 % with (node 3, p 0.5, dp_scale 1.0), 56 % with (8, 0.3, 0.5), 78 % wi
 (12, 0.3, 0.35), the defaults; a first standard car model trained on the first setting reached
 13 % index accuracy.
 
+Nearest-node labels (``nearest_labels``, on by default): the paper's index selects "the closest
+model" of the graph (section 3.4), but the built-in families hold several models of one sub-type
+that differ in proportions, which is exactly what FFD changes, so even with the defaults above
+22 % of the raw draws end up nearer to another node than to their own c: a label the picture
+contradicts. ``sample_labelled`` therefore keeps a draw only if its mesh is nearer to c than to
+every other undeformed node by a factor ``label_margin`` (two-sided mean surface distance of
+``label_points`` samples, ``NodeDistances``); it redraws up to ``label_draws`` times, then
+shrinks the last draw towards the bare node (dP and the neighbours' weights times
+``label_shrink`` per step), which always ends in a valid sample (the node itself, at distance 0).
+
 Every sample draws from its own generator (``sample_rng(seed, sample_id)``), so a sample does not
 depend on how the set is split into shards or workers.
 """
@@ -30,10 +40,13 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.spatial import cKDTree
 from sklearn.mixture import GaussianMixture
 
 from service.geometry.blend import pack_kappa
 from service.geometry.graph import CategoryGraph
+from service.geometry.reconstruct import Reconstruction, reconstruct
+from service.geometry.surface import sample_points
 
 
 @dataclass(frozen=True)
@@ -44,6 +57,11 @@ class SamplerSettings:
     p_neighbour: float = 0.3
     node_concentration: float = 12.0
     neighbour_concentration: float = 1.0
+    nearest_labels: bool = True
+    label_margin: float = 0.9
+    label_points: int = 500
+    label_draws: int = 4
+    label_shrink: float = 0.7
 
 
 @dataclass(frozen=True)
@@ -99,5 +117,61 @@ def sample_parameters(graph: CategoryGraph, prior: DisplacementPrior, settings: 
     return node, pack_kappa(dP, sample_alphas(graph, node, rng, settings))
 
 
+class NodeDistances:
+    """Two-sided mean surface distance from a mesh to each undeformed node of a graph.
+
+    ``d_j = mean_p dist(p, node j) + mean_q dist(q, mesh)`` over ``points`` area-uniform samples
+    p of the mesh and q of node j, each distance to the nearest of ``dense`` samples of the other
+    surface (k-d trees; the nodes' are built once, from ``seed``). Dense targets keep the sampling
+    noise of a distance far below the gaps between the nodes of a family: with 1,000 samples on
+    both sides a car node was 0.031 from itself and 0.033 from its nearest other node.
+    """
+
+    def __init__(self, graph: CategoryGraph, points: int = 500, dense: int = 10000, seed: int = 0) -> None:
+        rng = np.random.default_rng([seed, 0xD157])
+        self.points, self.dense, self.n_nodes = points, dense, graph.n_nodes
+        self.queries = np.concatenate([sample_points(n.vertices, n.faces, points, rng) for n in graph.nodes])
+        self.trees = [cKDTree(sample_points(n.vertices, n.faces, dense, rng)) for n in graph.nodes]
+
+    def __call__(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """(K,) float64 distances of the mesh (vertices, faces) to every node."""
+        p = sample_points(vertices, faces, self.points, rng)
+        to_node = np.array([t.query(p)[0].mean() for t in self.trees])
+        from_node = cKDTree(sample_points(vertices, faces, self.dense, rng)).query(self.queries)[0]
+        return to_node + from_node.reshape(self.n_nodes, self.points).mean(axis=1)
+
+
+def is_nearest(distances: np.ndarray, node: int, margin: float) -> bool:
+    """Whether ``node`` is nearer than every other node by the factor ``margin`` (<= 1)."""
+    others = np.delete(distances, node)
+    return bool(distances[node] <= margin * others.min()) if len(others) else True
+
+
+def sample_labelled(graph: CategoryGraph, prior: DisplacementPrior, settings: SamplerSettings, rng: np.random.Generator,
+                    distances: NodeDistances | None) -> tuple[int, np.ndarray, Reconstruction]:
+    """(node c, kappa (96 + K,), its reconstruction) of one sample whose mesh is nearest to c
+    (module docstring); ``distances`` None (or ``nearest_labels`` off) keeps the first draw."""
+    node, kappa = sample_parameters(graph, prior, settings, rng)
+    rec = reconstruct(graph, node, kappa)
+    if distances is None or not settings.nearest_labels:
+        return node, kappa, rec
+    for _ in range(settings.label_draws - 1):
+        if is_nearest(distances(rec.final, rec.faces, rng), node, settings.label_margin):
+            return node, kappa, rec
+        node, kappa = sample_parameters(graph, prior, settings, rng)
+        rec = reconstruct(graph, node, kappa)
+    bare = np.zeros_like(kappa)
+    bare[96 + node] = 1.0
+    while not is_nearest(distances(rec.final, rec.faces, rng), node, settings.label_margin):
+        if np.abs(kappa - bare).max() < 1e-3:
+            kappa = bare  # the node itself (only two identical nodes can get here)
+            rec = reconstruct(graph, node, kappa)
+            break
+        kappa = bare + settings.label_shrink * (kappa - bare)
+        rec = reconstruct(graph, node, kappa)
+    return node, kappa, rec
+
+
 def describe(settings: SamplerSettings) -> dict:
-    return {"kind": "gmm-dp + sparse-dirichlet-alpha", **asdict(settings)}
+    kind = "gmm-dp + sparse-dirichlet-alpha" + (" + nearest-node labels" if settings.nearest_labels else "")
+    return {"kind": kind, **asdict(settings)}

@@ -35,7 +35,6 @@ from threadpoolctl import threadpool_limits
 
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
-from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
 from service.registry.digest import sha256_file
@@ -93,6 +92,13 @@ def random_background(rng: np.random.Generator, height: int, width: int) -> np.n
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
+def node_distances(graph: CategoryGraph, settings: DataSettings) -> sampler.NodeDistances | None:
+    """The graph's node distances for nearest-node labels (None when they are off)."""
+    if not settings.sampler.nearest_labels:
+        return None
+    return sampler.NodeDistances(graph, settings.sampler.label_points, settings.seed)
+
+
 def test_split(count: int, seed: int) -> np.ndarray:
     """(count,) uint8: 1 for the test samples, a fixed 30 % chosen by ``seed``."""
     order = np.random.default_rng([seed, 0x5E7]).permutation(count)
@@ -102,14 +108,17 @@ def test_split(count: int, seed: int) -> np.ndarray:
 
 
 def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settings: DataSettings,
-                  sample_id: int) -> tuple[int, np.ndarray, np.ndarray, View, int]:
+                  sample_id: int, distances: sampler.NodeDistances | None = None,
+                  ) -> tuple[int, np.ndarray, np.ndarray, View, int]:
     """(c, kappa (96 + K,), image (220, 220) uint8, view, background) of one sample; background:
     0 on white, 1 on clutter cut out by GrabCut, 2 on clutter that GrabCut lost (cut out by the
-    renderer's mask instead)."""
+    renderer's mask instead). ``distances``: the graph's ``sampler.NodeDistances``, which
+    nearest-node labels need (built from ``settings`` when None)."""
     rng = sampler.sample_rng(settings.seed, sample_id)
-    node, kappa = sampler.sample_parameters(graph, prior, settings.sampler, rng)
+    if distances is None and settings.sampler.nearest_labels:
+        distances = node_distances(graph, settings)
+    node, kappa, rec = sampler.sample_labelled(graph, prior, settings.sampler, rng, distances)
     view = sample_view(graph.category, rng)
-    rec = reconstruct(graph, node, kappa)
     mesh = trimesh.Trimesh(rec.final, rec.faces, process=False)
     image, mask = MeshRenderer(mesh, width=DEFAULT_WIDTH, height=DEFAULT_HEIGHT).render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
@@ -128,7 +137,8 @@ _STATE: dict = {}
 
 
 def _write_shard(shard: int) -> dict:
-    graph, prior, settings, out, split = (_STATE[k] for k in ("graph", "prior", "settings", "out", "split"))
+    graph, prior, settings, out, split, distances = (
+        _STATE[k] for k in ("graph", "prior", "settings", "out", "split", "distances"))
     ids = np.arange(shard * settings.shard_size, min((shard + 1) * settings.shard_size, settings.count))
     n, K = len(ids), graph.n_nodes
     images = np.empty((n, SIZE, SIZE), np.uint8)
@@ -138,7 +148,7 @@ def _write_shard(shard: int) -> dict:
     background = np.zeros(n, np.uint8)
     with threadpool_limits(1):
         for j, sid in enumerate(ids):
-            index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid))
+            index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid), distances)
             views[j] = (v.azimuth, v.elevation, v.distance, v.fov)
     path = out / shard_name(shard)
     fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=out)
@@ -199,7 +209,8 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
                     progress(done[s]["count"])
     todo = [s for s in range(n_shards) if s not in done]
     prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
-    _STATE.update(graph=graph, prior=prior, settings=settings, out=out, split=split)
+    _STATE.update(graph=graph, prior=prior, settings=settings, out=out, split=split,
+                  distances=node_distances(graph, settings))
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     try:
         if workers == 1 or len(todo) <= 1:

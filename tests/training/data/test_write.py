@@ -6,8 +6,7 @@ import pytest
 import trimesh
 from PIL import Image
 
-from service.geometry.frame import to_canonical
-from service.geometry.graph import load_graph, save_graph
+from service.geometry.graph import load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.decode import decode_image
@@ -16,27 +15,16 @@ from training.data import sampler
 from training.data.dataset import load_dataset
 from training.data.render import MeshRenderer, View
 from training.data.sheet import sample_sheet
-from training.data.write import DatasetError, DataSettings, render_sample, write_dataset
-from training.graph import fit
-from training.graph.build import GraphSettings, InputMesh, build_graph
-
-
-@pytest.fixture(scope="module")
-def graph_path(tmp_path_factory):
-    rng = np.random.default_rng(3)
-    meshes = []
-    for i in range(4):
-        base = [trimesh.creation.icosphere(2), trimesh.creation.box().subdivide().subdivide(),
-                trimesh.creation.capsule(1.0, 0.4, count=[12, 12]), trimesh.creation.cylinder(0.5, 1.5, sections=24)][i]
-        v = to_canonical(base.vertices * rng.uniform(0.5, 1.5, 3))
-        meshes.append(InputMesh(f"m{i}", v, np.asarray(base.faces)))
-    settings = GraphSettings(fit=fit.FitSettings(iterations=5, n_source_samples=500, n_target_samples=500, n_eval=500),
-                             min_degree=2, max_degree=3)
-    g = build_graph("car", meshes, settings, workers=1)
-    return save_graph(g, tmp_path_factory.mktemp("graph") / "graph.npz")
-
+from training.data.write import DatasetError, DataSettings, node_distances, render_sample, sample_view, write_dataset
 
 SMALL = DataSettings(count=24, seed=5, shard_size=10)
+
+
+def draw(g, prior, sample_id):
+    """(node, kappa, reconstruction, view) of one sample, drawn as the writer draws it."""
+    rng = sampler.sample_rng(SMALL.seed, sample_id)
+    node, kappa, rec = sampler.sample_labelled(g, prior, SMALL.sampler, rng, node_distances(g, SMALL))
+    return node, kappa, rec, sample_view(g.category, rng)
 
 
 @pytest.fixture(scope="module")
@@ -93,25 +81,15 @@ def test_images_are_whole_lit_and_on_white(dataset_dir, graph_path):
         assert (img[0] == 255).all() and (img[-1] == 255).all() and (img[:, 0] == 255).all()
         assert len(np.unique(img[img < 250])) > 3  # shaded, not a flat silhouette
     for sid in range(5):  # the raw renders never touch the frame either
-        rng = sampler.sample_rng(SMALL.seed, sid)
-        node, kappa = sampler.sample_parameters(g, prior, SMALL.sampler, rng)
-        from training.data.write import sample_view
-
-        rec = reconstruct(g, node, kappa)
-        _, mask = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(
-            sample_view("car", rng), return_mask=True)
+        _, _, rec, view = draw(g, prior, sid)
+        _, mask = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(view, return_mask=True)
         assert mask.any() and not (mask[0].any() or mask[-1].any() or mask[:, 0].any() or mask[:, -1].any())
 
 
 def test_preprocessing_of_the_png_equals_the_set(graph_path):
     g = load_graph(graph_path)
     prior = sampler.fit_displacement_prior(g, SMALL.sampler, seed=SMALL.seed)
-    rng = sampler.sample_rng(SMALL.seed, 3)
-    node, kappa = sampler.sample_parameters(g, prior, SMALL.sampler, rng)
-    from training.data.write import sample_view
-
-    view = sample_view("car", rng)
-    rec = reconstruct(g, node, kappa)
+    _, _, rec, view = draw(g, prior, 3)
     image = MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False)).render(view)
     buf = io.BytesIO()
     Image.fromarray(image).save(buf, format="PNG")
