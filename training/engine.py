@@ -32,14 +32,12 @@ def image_batch(images: np.ndarray, idx: torch.Tensor) -> torch.Tensor:
     return torch.from_numpy(to_network_input(images[idx.numpy()]))
 
 
-def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch.optim.Optimizer, batch_size: int,
-                            generator: torch.Generator, progress: Progress | None = None) -> float:
-    """One epoch of MSE reconstruction training; images uint8 (N, 220, 220). Mean loss."""
-    cae.train()
+def _optimise(n: int, batch_size: int, generator: torch.Generator, optimizer: torch.optim.Optimizer,
+              batch_loss: Callable[[torch.Tensor], torch.Tensor], progress: Progress | None = None) -> float:
+    """One epoch of optimizer steps on ``batch_loss(idx)`` over shuffled batches; mean loss."""
     total, seen = 0.0, 0
-    for idx in batches(len(images), batch_size, generator):
-        x = image_batch(images, idx)
-        loss = nn.functional.mse_loss(cae(x), x)
+    for idx in batches(n, batch_size, generator):
+        loss = batch_loss(idx)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
         optimizer.step()
@@ -48,6 +46,18 @@ def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch
         if progress:
             progress(len(idx))
     return total / max(seen, 1)
+
+
+def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch.optim.Optimizer, batch_size: int,
+                            generator: torch.Generator, progress: Progress | None = None) -> float:
+    """One epoch of MSE reconstruction training; images uint8 (N, 220, 220). Mean loss."""
+    cae.train()
+
+    def batch_loss(idx: torch.Tensor) -> torch.Tensor:
+        x = image_batch(images, idx)
+        return nn.functional.mse_loss(cae(x), x)
+
+    return _optimise(len(images), batch_size, generator, optimizer, batch_loss, progress)
 
 
 @torch.no_grad()
@@ -73,15 +83,8 @@ def train_head_epoch(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor,
                      optimizer: torch.optim.Optimizer, batch_size: int, generator: torch.Generator) -> float:
     """One epoch of a head on fixed latents (N, 2048) and targets (N, ...); mean loss."""
     head.train()
-    total, seen = 0.0, 0
-    for idx in batches(len(latents), batch_size, generator):
-        loss = loss_fn(head(latents[idx]), targets[idx])
-        optimizer.zero_grad(set_to_none=True)
-        loss.backward()
-        optimizer.step()
-        total += loss.item() * len(idx)
-        seen += len(idx)
-    return total / max(seen, 1)
+    return _optimise(len(latents), batch_size, generator, optimizer,
+                     lambda idx: loss_fn(head(latents[idx]), targets[idx]))
 
 
 @torch.no_grad()
@@ -100,3 +103,43 @@ def head_loss(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, target
         return float("nan"), torch.zeros((0,))
     outputs = head_outputs(head, latents, batch_size)
     return float(loss_fn(outputs, targets)), outputs
+
+
+def joint_losses(models: dict[str, nn.Module], cls_loss: nn.Module, x: torch.Tensor, label: torch.Tensor,
+                 kappa: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(reconstruction MSE, classifier loss, regressor MSE, logits) of one batch through the
+    shared encoder: the objectives of the joint fine-tuning stage."""
+    z = models["cae"].encoder(x)
+    logits = models["classifier"](z)
+    rec = nn.functional.mse_loss(models["cae"].decoder(z), x)
+    return rec, cls_loss(logits, label), nn.functional.mse_loss(models["regressor"](z), kappa), logits
+
+
+def train_joint_epoch(models: dict[str, nn.Module], cls_loss: nn.Module, images: np.ndarray, labels: torch.Tensor,
+                      kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
+                      generator: torch.Generator, weights: tuple[float, float, float]) -> float:
+    """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
+    trained together; mean weighted loss."""
+    for m in models.values():
+        m.train()
+
+    def batch_loss(idx: torch.Tensor) -> torch.Tensor:
+        parts = joint_losses(models, cls_loss, image_batch(images, idx), labels[idx], kappa[idx])[:3]
+        return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
+
+    return _optimise(len(images), batch_size, generator, optimizer, batch_loss)
+
+
+@torch.no_grad()
+def joint_test(models: dict[str, nn.Module], cls_loss: nn.Module, images: np.ndarray, labels: torch.Tensor,
+               kappa: torch.Tensor, batch_size: int = 128) -> dict[str, float]:
+    """Mean reconstruction, classifier and regressor losses and the index accuracy on a split."""
+    for m in models.values():
+        m.eval()
+    sums = np.zeros(4)
+    for idx in batches(len(images), batch_size):
+        rec, cls, reg, logits = joint_losses(models, cls_loss, image_batch(images, idx), labels[idx], kappa[idx])
+        sums += np.array([float(rec), float(cls), float(reg), float((logits.argmax(1) == labels[idx]).sum())
+                          / len(idx)]) * len(idx)
+    rec, cls, reg, acc = (float(v) for v in sums / max(len(images), 1))
+    return {"reconstruction": rec, "classifier": cls, "regressor": reg, "accuracy": acc}

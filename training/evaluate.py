@@ -282,19 +282,22 @@ def _minutes(log: dict[str, Any], stage: str) -> float | None:
 
 
 def plot_curves(log: dict[str, Any], path: Path) -> Path | None:
-    """Losses per epoch of the three stages (and the classifier's test accuracy) as a PNG."""
+    """Losses per epoch of each stage that ran (and the test accuracy of the classifier and of the
+    joint stage) as a PNG."""
     stages = log.get("stages", {})
-    if not any(stages.get(s, {}).get("epochs") for s in ("cae", "classifier", "regressor")):
+    shown = [s for s in ("cae", "classifier", "regressor", "finetune") if stages.get(s, {}).get("epochs")]
+    if not shown:
         return None
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(13, 3.6))
-    titles = {"cae": "autoencoder (MSE)", "classifier": "classifier (soft margin)", "regressor": "regressor (MSE)"}
-    for ax, stage in zip(axes, ("cae", "classifier", "regressor"), strict=True):
-        epochs = stages.get(stage, {}).get("epochs", [])
+    fig, axes = plt.subplots(1, len(shown), figsize=(4.4 * len(shown), 3.6), squeeze=False)
+    titles = {"cae": "autoencoder (MSE)", "classifier": "classifier (soft margin)", "regressor": "regressor (MSE)",
+              "finetune": "joint fine-tuning (weighted sum)"}
+    for ax, stage in zip(axes[0], shown, strict=True):
+        epochs = stages[stage]["epochs"]
         x = [e["epoch"] for e in epochs]
         ax.plot(x, [e["train_loss"] for e in epochs], label="train")
         ax.plot(x, [e["test_loss"] for e in epochs], label="test")
@@ -304,7 +307,7 @@ def plot_curves(log: dict[str, Any], path: Path) -> Path | None:
             ax.set_ylim(min(later) / 1.2, max(later) * 1.5)
         ax.set_xlabel("epoch")
         ax.set_title(titles[stage])
-        if stage == "classifier" and epochs and "test_accuracy" in epochs[0]:
+        if epochs and "test_accuracy" in epochs[0]:
             acc = ax.twinx()
             acc.plot(x, [100 * e["test_accuracy"] for e in epochs], color="tab:green", label="test accuracy")
             acc.set_ylabel("test accuracy (%)", color="tab:green")
@@ -415,6 +418,10 @@ def _options(manifest: dict[str, Any]) -> str:
     opts = manifest.get("size_options", {})
     parts = [f"{cfg.get('preset')}", f"epochs {cfg.get('cae_epochs')}/{cfg.get('classifier_epochs')}/"
              f"{cfg.get('regressor_epochs')}", f"loss {cfg.get('classifier_loss')}"]
+    setup = manifest.get("training", {}).get("setup", "final")
+    if cfg.get("finetune_epochs"):
+        parts.append("paper setup (before the joint stage)" if setup == "paper"
+                     else f"joint fine-tuning {cfg['finetune_epochs']} epochs")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("int8 heads", opts.get("quantize")),
                                     ("float16 graph", opts.get("graph_float16"))) if on]
     return ", ".join(parts)
@@ -442,6 +449,17 @@ def compare_section(evaluation: Evaluation, others: list[Path]) -> list[str]:
             notes.append(f"- {manifest.get('version')}: {'another data set' if not same_data else 'other'} "
                          f"{'' if same_data else 'and '}evaluation settings; not strictly comparable.")
     return lines + [""] + notes + ([""] if notes else [])
+
+
+def _finetune_note(cfg: dict[str, Any], log: dict[str, Any], setup: str) -> str:
+    if not cfg.get("finetune_epochs"):
+        return ""
+    if setup == "paper":
+        return "; these are the weights before the joint fine-tuning stage, the paper's own setup"
+    minutes = _minutes(log, "finetune")
+    return (f"; then {cfg['finetune_epochs']} epochs of joint fine-tuning (beyond the paper: encoder, decoder and "
+            f"both heads on reconstruction + classifier + {cfg.get('finetune_weights', [1, 1, 10])[2]:g} x regressor "
+            f"losses{'' if minutes is None else f', {minutes:.1f} min'}), not in the times above")
 
 
 def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | None,
@@ -473,7 +491,7 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               "numbers are context, not a bar. IoU: solids on one 32^3 grid over [-0.5, 0.5]^3.",
               "- Times: wall clock of this run on CPU (paper: a Tesla M40 GPU) and "
               f"{cfg.get('cae_epochs')} / {cfg.get('classifier_epochs')} / {cfg.get('regressor_epochs')} epochs "
-              "(paper: 100 / 1000 / 1000).", "",
+              "(paper: 100 / 1000 / 1000)" + _finetune_note(cfg, log, tr.get("setup", "final")) + ".", "",
               "## Reconstruction against the baselines", "",
               "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
     names = {"template": "template only (node c undeformed)", "template_ffd": "template + FFD (alpha one-hot)",

@@ -41,7 +41,7 @@ import torch
 
 from service.errors import Image2MeshError
 from service.registry.digest import sha256_file
-from training.train import load_weights, software_versions, write_json
+from training.train import STAGES, load_weights, software_versions, write_json
 
 FORMAT_VERSION = 1
 ONNX_OPSET = 17
@@ -112,7 +112,8 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 
 
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
-              config: dict[str, Any], log: dict[str, Any], options: dict[str, Any]) -> dict[str, Any]:
+              config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
+              ) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -134,8 +135,8 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "metrics": metrics,
         "training": {"preset": config["train"]["preset"], "seed": config["train"]["seed"],
                      "data_size": data["count"], "train_size": data["train"], "test_size": data["test"],
-                     "data_path": data["path"], "config": config["train"],
-                     "seconds": {s: stages.get(s, {}).get("seconds") for s in ("cae", "classifier", "regressor")}},
+                     "data_path": data["path"], "config": config["train"], "setup": setup,
+                     "seconds": {s: stages.get(s, {}).get("seconds") for s in STAGES}},
         "software": config.get("software", {}) | software_versions(),
         "size_options": options,
     }
@@ -155,17 +156,19 @@ def _relative_changes(reference: dict[str, Any], shipped: dict[str, Any]) -> dic
 
 def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
-                  settings: Any = None, progress: bool = True) -> tuple[Path, Any]:
+                  settings: Any = None, progress: bool = True, setup: str = "final") -> tuple[Path, Any]:
     """Export the run in ``run_dir`` to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
     data : the data set to evaluate on (default: the run's); graph : the graph.npz the data set was
     made from (default: the one the run recorded; its sha256 must match the data set's).
     settings : ``training.evaluate.EvalSettings``.
+    setup : ``final`` (the run's last weights) or ``paper`` (the weights before its finetune stage,
+    the paper's own setup, for the report to compare).
     """
     from training.evaluate import EvalSettings, evaluate_bundle
 
     settings = settings or EvalSettings()
-    models, config = load_weights(run_dir)
+    models, config = load_weights(run_dir, setup)
     run_dir = Path(run_dir)
     log = json.loads((run_dir / "log.json").read_text())
     data_info = config["data"]
@@ -191,7 +194,7 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
-                                                            options=options))
+                                                            options=options, setup=setup))
 
         finish({})
         data_dir = Path(data or data_info["path"])

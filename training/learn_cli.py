@@ -6,6 +6,8 @@
     OUT/data/       the synthetic set (training.data.write)
     OUT/run/        config.json, log.json, checkpoint.pt, weights.pt (training.train)
     OUT/models/<category>/<version>/   the bundle (training.export)
+    OUT/paper_models/<category>/<version>-paper/   with a joint fine-tuning stage: the weights
+                    before it (the paper's own setup), which the report compares
     OUT/report/     report.md, metrics.json, per_sample.csv, curves.png, figure.png
 
 Every step keeps what a previous run of the same command finished (the graph, complete data
@@ -67,7 +69,8 @@ def _train_config(args: argparse.Namespace):
     return preset(args.preset, seed=args.seed, cae_epochs=args.cae_epochs, classifier_epochs=args.classifier_epochs,
                   regressor_epochs=args.regressor_epochs, cae_batch_size=args.cae_batch_size,
                   head_batch_size=args.head_batch_size, classifier_loss=args.classifier_loss,
-                  latent_norm=True if args.latent_norm else None, threads=args.threads)
+                  latent_norm=True if args.latent_norm else None, finetune_epochs=args.finetune_epochs,
+                  threads=args.threads)
 
 
 def _summary_train(log: dict[str, Any]) -> str:
@@ -100,14 +103,16 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, graph: Path | None,
-            report: Path | None, default_limit: int | None = None) -> Path:
+            report: Path | None, default_limit: int | None = None, *, setup: str = "final",
+            compare: list[Path] | None = None, version: str | None = None) -> Path:
     from training.evaluate import write_report
     from training.export import export_bundle
 
     t0 = time.perf_counter()
-    bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=args.version,
+    bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=version or args.version,
                                        quantize=args.quantize, graph_float16=args.graph_float16,
-                                       settings=_eval_settings(args, default_limit), progress=not args.no_progress)
+                                       settings=_eval_settings(args, default_limit), progress=not args.no_progress,
+                                       setup=setup)
     print(f"export: {bundle} ({sum(p.stat().st_size for p in bundle.iterdir()) / 2**20:.1f} MiB, "
           f"{time.perf_counter() - t0:.0f} s); {_summary_metrics(evaluation.metrics)}")
     opts = evaluation.manifest.get("size_options", {})
@@ -115,13 +120,13 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
         print(f"export: size options within {100 * opts['tolerance']:.0f} % of the unchanged export: "
               f"{'yes' if opts['within_tolerance'] else 'NO'}")
     if report is not None:
-        paths = write_report(evaluation, report, figure_rows=args.figure_rows)
+        paths = write_report(evaluation, report, figure_rows=args.figure_rows, compare=compare)
         print(f"evaluate: report {paths['report']}")
     return bundle
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    _export(args, args.run, args.out, args.data, args.graph, args.report)
+    _export(args, args.run, args.out, args.data, args.graph, args.report, setup=args.setup)
     return 0
 
 
@@ -193,7 +198,15 @@ def cmd_build(args: argparse.Namespace) -> int:
     log = train(out / "data", out / "run", _train_config(args), graph=graph, restart=args.restart,
                 progress=not args.no_progress)
     print(f"train: {_summary_train(log)} -> {out / 'run'} ({time.perf_counter() - t0:.0f} s)")
-    bundle = _export(args, out / "run", out / "models", out / "data", graph, out / "report", p.geometry_limit)
+    compare = None
+    if log["stages"].get("finetune", {}).get("epochs"):  # the paper's own setup, for the report to compare
+        from training.export import default_version
+
+        paper = _export(args, out / "run", out / "paper_models", out / "data", graph, None, p.geometry_limit,
+                        setup="paper", version=f"{args.version or default_version()}-paper")
+        compare = [paper]
+    bundle = _export(args, out / "run", out / "models", out / "data", graph, out / "report", p.geometry_limit,
+                     compare=compare)
     summary = {"category": args.category, "preset": args.preset, "bundle": str(bundle),
                "seconds": round(time.perf_counter() - t_all, 1)}
     print(f"build: {json.dumps(summary)}")
@@ -219,6 +232,9 @@ def _training_options(p: argparse.ArgumentParser) -> None:
                    help="multilabel_soft_margin (the paper's, default) or cross_entropy (an option to compare)")
     p.add_argument("--latent-norm", action="store_true",
                    help="standardise the latent at the heads' input (beyond the paper, an option to compare)")
+    p.add_argument("--finetune-epochs", type=int, default=None,
+                   help="epochs of the joint fine-tuning stage after the paper's (beyond the paper; 0: off; "
+                        "standard's default 20)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 
@@ -255,6 +271,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--data", type=Path, default=None, help="data set to evaluate on (default: the run's)")
     e.add_argument("--graph", type=Path, default=None, help="graph.npz (default: the one the run recorded)")
     e.add_argument("--report", type=Path, default=None, help="also write the evaluation report here")
+    e.add_argument("--setup", choices=("final", "paper"), default="final",
+                   help="final: the run's last weights; paper: those before its joint fine-tuning stage")
     _export_options(e)
     _eval_options(e)
     e.set_defaults(func=cmd_export)

@@ -5,6 +5,15 @@ splits computed once with the frozen encoder, ``classifier`` (multi-label soft m
 one-hot node index, Adam 1e-3) and ``regressor`` (MSE on kappa, Adam 1e-3). Each epoch also
 measures the loss on the test split, for the curves only (nothing is selected on it).
 
+Beyond the paper, ``finetune_epochs > 0`` adds a last stage, ``finetune``: the encoder, decoder
+and both heads, initialised from the stages above, trained together on
+``w_rec L_rec + w_cls L_cls + w_reg L_reg`` (``finetune_weights``), so that the latent becomes
+discriminative for the index and kappa instead of only reconstructive (the frozen reconstruction
+latent left the car classifier at 29 % test accuracy while its training accuracy reached 100 %).
+The decoder stays in the objective, so the autoencoder still reconstructs and its MSE is still
+reported. The weights as they were before this stage (the paper's setup) are kept too
+(``weights.pt`` ``models_paper``), so export can write both and the report compare them.
+
 A run folder holds:
 
 - ``config.json``: the ``TrainConfig``, the data set (path, identity, split sizes), the graph path
@@ -36,11 +45,20 @@ import torch
 
 from service.errors import Image2MeshError
 from training.data.dataset import Dataset, load_dataset
-from training.engine import autoencoder_loss, encode, head_loss, train_autoencoder_epoch, train_head_epoch
+from training.engine import (
+    autoencoder_loss,
+    encode,
+    head_loss,
+    joint_test,
+    train_autoencoder_epoch,
+    train_head_epoch,
+    train_joint_epoch,
+)
 from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor
 
-STAGES = ("cae", "classifier", "regressor")
+STAGES = ("cae", "classifier", "regressor", "finetune")
 CONFIG, LOG, CHECKPOINT, WEIGHTS = "config.json", "log.json", "checkpoint.pt", "weights.pt"
+SETUPS = ("final", "paper")
 
 
 class TrainError(Image2MeshError):
@@ -69,11 +87,21 @@ class TrainConfig:
     cae_weight_decay: float = 1e-5
     classifier_loss: str = "multilabel_soft_margin"
     latent_norm: bool = False  # beyond the paper: standardise the latent at the heads' input
+    finetune_epochs: int = 0  # beyond the paper: the joint stage (module docstring); 0 = off
+    finetune_learning_rate: float = 1e-3
+    finetune_weights: tuple[float, float, float] = (1.0, 1.0, 10.0)  # reconstruction, classifier, regressor
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
 
+    def __post_init__(self) -> None:  # from JSON or a checkpoint the weights come back as a list
+        object.__setattr__(self, "finetune_weights", tuple(float(w) for w in self.finetune_weights))
+        if len(self.finetune_weights) != 3:
+            raise TrainError(f"finetune_weights needs 3 values (reconstruction, classifier, regressor), "
+                             f"got {self.finetune_weights}")
+
     def epochs(self, stage: str) -> int:
-        return {"cae": self.cae_epochs, "classifier": self.classifier_epochs, "regressor": self.regressor_epochs}[stage]
+        return {"cae": self.cae_epochs, "classifier": self.classifier_epochs, "regressor": self.regressor_epochs,
+                "finetune": self.finetune_epochs}[stage]
 
     def identity(self) -> dict[str, Any]:
         """The fields that decide the weights (a resumed run must match them)."""
@@ -87,7 +115,7 @@ class TrainConfig:
 #: the classifier's accuracy still creeps up at 150); paper: the paper's epochs (section 4.5).
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
-                        cae_batch_size=16, head_batch_size=32, checkpoint_seconds=30.0),
+                        cae_batch_size=16, head_batch_size=32, finetune_epochs=4, checkpoint_seconds=30.0),
     "standard": TrainConfig(preset="standard"),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
@@ -173,15 +201,20 @@ class _Run:
         self.models = build_models(n_nodes, config.latent_norm)
         self.log: dict[str, Any] = {"stages": {s: {"epochs": [], "seconds": 0.0, "done": False} for s in STAGES}}
         self.optimizer: torch.optim.Optimizer | None = None
+        self.paper_models: dict[str, Any] | None = None  # the weights before the finetune stage
         self.last_save = time.monotonic()
 
     def make_optimizer(self, stage: str) -> torch.optim.Optimizer:
+        if stage == "finetune":
+            params = [p for m in self.models.values() for p in m.parameters()]
+            return torch.optim.Adam(params, lr=self.config.finetune_learning_rate,
+                                    weight_decay=self.config.cae_weight_decay)
         decay = self.config.cae_weight_decay if stage == "cae" else 0.0
         return torch.optim.Adam(self.models[stage].parameters(), lr=self.config.learning_rate, weight_decay=decay)
 
     def state(self, stage: str) -> dict[str, Any]:
         return {"config": asdict(self.config), "stage": stage, "log": self.log,
-                "models": {k: m.state_dict() for k, m in self.models.items()},
+                "models": {k: m.state_dict() for k, m in self.models.items()}, "paper_models": self.paper_models,
                 "optimizer": self.optimizer.state_dict() if self.optimizer is not None else None}
 
     def save(self, stage: str, force: bool = False) -> None:
@@ -202,6 +235,9 @@ class _Run:
         for k, m in self.models.items():
             m.load_state_dict(ck["models"][k])
         self.log = ck["log"]
+        for s in STAGES:  # a checkpoint from before the finetune stage existed
+            self.log["stages"].setdefault(s, {"epochs": [], "seconds": 0.0, "done": False})
+        self.paper_models = ck.get("paper_models")
         self.optimizer = None
         if ck["optimizer"] is not None:
             self.optimizer = self.make_optimizer(ck["stage"])
@@ -328,21 +364,60 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
             run.log["stages"][stage]["done"] = True
             run.optimizer = None
             run.save(following, force=True)
+    if config.finetune_epochs > 0 and not run.log["stages"]["finetune"]["done"]:
+        del z
+        if run.paper_models is None:
+            run.paper_models = {k: {n: t.clone() for n, t in m.state_dict().items()} for k, m in run.models.items()}
+        _finetune(run, train_set, test_set, losses["classifier"], resumed, progress)
+        run.log["stages"]["finetune"]["done"] = True
+        run.optimizer = None
     run.log["seconds_this_session"] = round(time.perf_counter() - t_start, 3)
     write_json(out / LOG, run.log)
-    _save_torch(out / WEIGHTS, {"config": asdict(config), "n_nodes": identity["nodes"],
-                                "models": {k: m.state_dict() for k, m in run.models.items()}})
+    final = {k: m.state_dict() for k, m in run.models.items()}
+    _save_torch(out / WEIGHTS, {"config": asdict(config), "n_nodes": identity["nodes"], "models": final,
+                                "models_paper": run.paper_models or final})
     return run.log
 
 
-def load_weights(run_dir: Path) -> tuple[dict[str, torch.nn.Module], dict[str, Any]]:
-    """The trained models of a finished run (eval mode) and its config.json."""
+def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, cls_loss: torch.nn.Module, resumed: str | None,
+              progress: bool) -> None:
+    config, stage_log = run.config, run.log["stages"]["finetune"]
+    if resumed != "finetune" or run.optimizer is None:
+        run.optimizer = run.make_optimizer("finetune")
+    labels = [torch.from_numpy(d.index.astype(np.int64)) for d in (train_set, test_set)]
+    kappa = [torch.from_numpy(d.kappa.astype(np.float32)) for d in (train_set, test_set)]
+    w = config.finetune_weights
+    with _bar("finetune", config.finetune_epochs, progress) as bar:
+        bar.update(len(stage_log["epochs"]))
+        for epoch in range(len(stage_log["epochs"]) + 1, config.finetune_epochs + 1):
+            t0 = time.perf_counter()
+            loss = train_joint_epoch(run.models, cls_loss, train_set.images, labels[0], kappa[0], run.optimizer,
+                                     config.cae_batch_size, _generator(config.seed, "finetune", epoch), w)
+            entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
+            if len(test_set):
+                t = joint_test(run.models, cls_loss, test_set.images, labels[1], kappa[1])
+                entry |= {"test_loss": w[0] * t["reconstruction"] + w[1] * t["classifier"] + w[2] * t["regressor"],
+                          "test_accuracy": t["accuracy"], "test_reconstruction": t["reconstruction"],
+                          "test_classifier": t["classifier"], "test_regressor": t["regressor"]}
+            else:
+                entry["test_loss"] = float("nan")
+            entry["seconds"] = round(time.perf_counter() - t0, 3)
+            _epoch_done(run, "finetune", entry)
+            bar.set_postfix(train=f"{loss:.4f}", acc=f"{entry.get('test_accuracy', float('nan')):.3f}")
+            bar.update(1)
+
+
+def load_weights(run_dir: Path, setup: str = "final") -> tuple[dict[str, torch.nn.Module], dict[str, Any]]:
+    """The trained models of a finished run (eval mode) and its config.json; ``setup="paper"``:
+    the weights before the finetune stage (the same as the final ones without that stage)."""
+    if setup not in SETUPS:
+        raise TrainError(f"unknown setup {setup!r}; expected one of {', '.join(SETUPS)}")
     run_dir = Path(run_dir)
     if not (run_dir / WEIGHTS).exists():
         raise TrainError(f"{run_dir}: no {WEIGHTS}; has the run finished? (run image2mesh train again to resume)")
     saved = torch.load(run_dir / WEIGHTS, map_location="cpu", weights_only=True)
     models = build_models(int(saved["n_nodes"]), bool(saved["config"].get("latent_norm", False)))
     for k, m in models.items():
-        m.load_state_dict(saved["models"][k])
+        m.load_state_dict(saved["models_paper" if setup == "paper" and "models_paper" in saved else "models"][k])
         m.eval()
     return models, json.loads((run_dir / CONFIG).read_text())

@@ -10,7 +10,7 @@ from training import learn_cli  # noqa: E402
 from training.cli import build_parser, main  # noqa: E402
 
 TINY_TRAINING = ["--cae-epochs", "2", "--classifier-epochs", "4", "--regressor-epochs", "4", "--cae-batch-size", "8",
-                 "--head-batch-size", "8", "--threads", "1", "--no-progress"]
+                 "--head-batch-size", "8", "--finetune-epochs", "2", "--threads", "1", "--no-progress"]
 
 
 def test_names_match_the_training_side():
@@ -37,6 +37,12 @@ def test_train_export_evaluate_commands(tmp_path, capsys):
     assert main(["export", str(run), "--out", str(models), "--version", "v1", "--no-progress"]) == 0
     bundle = models / S.CATEGORY / "v1"
     assert (bundle / "manifest.json").is_file()
+    argv = ["export", str(run), "--out", str(models), "--version", "v1p", "--setup", "paper", "--no-progress"]
+    assert main(argv) == 0
+    final, paper = (json.loads((models / S.CATEGORY / v / "manifest.json").read_text()) for v in ("v1", "v1p"))
+    assert (final["training"]["setup"], paper["training"]["setup"]) == ("final", "paper")
+    assert final["files"]["encoder.onnx"] != paper["files"]["encoder.onnx"]  # the joint stage moved the encoder
+    assert final["files"]["graph.npz"] == paper["files"]["graph.npz"]
     assert main(["evaluate", str(bundle), "--report", str(report), "--geometry-limit", "3", "--no-progress"]) == 0
     out = capsys.readouterr().out
     assert "evaluate: accuracy" in out and (report / "report.md").is_file() and (report / "figure.png").is_file()
@@ -49,11 +55,16 @@ def test_build_runs_the_whole_pipeline(tmp_path, capsys):
     argv = ["build", "car", "--meshes", str(meshes), "--preset", "fast", "--out", str(out), "--count", "30",
             "--workers", "1", "--figure-rows", "2", "--version", "b1", *TINY_TRAINING]
     assert main(argv) == 0
-    names = ["graph", "data", "train", "export", "evaluate", "build"]
+    names = ["graph", "data", "train", "export", "export", "evaluate", "build"]  # the paper's setup, then ours
     steps = [line.split(":")[0] for line in capsys.readouterr().out.splitlines()]
     assert [s for s in steps if s in names] == names
     bundle = out / "models" / "car" / "b1"
     assert (bundle / "manifest.json").is_file() and (out / "report" / "report.md").is_file()
+    paper = json.loads((out / "paper_models" / "car" / "b1-paper" / "manifest.json").read_text())
+    assert paper["training"]["setup"] == "paper"
+    report = (out / "report" / "report.md").read_text()
+    assert "## Options compared" in report and "b1-paper" in report and "paper setup" in report
+    assert "joint fine-tuning 2 epochs" in report
     checker = S.check_bundle_module()
     if checker is not None:
         assert checker.check(bundle) == []

@@ -9,7 +9,7 @@ import learning_support as S  # noqa: E402
 from training import train as T  # noqa: E402
 from training.engine import batches  # noqa: E402
 
-SHORT = {"cae_epochs": 2, "classifier_epochs": 3, "regressor_epochs": 3}
+SHORT = {"cae_epochs": 2, "classifier_epochs": 3, "regressor_epochs": 3, "finetune_epochs": 2}
 
 
 def test_presets():
@@ -58,7 +58,7 @@ def whole_run(tmp_path_factory):
     return out
 
 
-@pytest.mark.parametrize("where", ["train_autoencoder_epoch", "train_head_epoch"])
+@pytest.mark.parametrize("where", ["train_autoencoder_epoch", "train_head_epoch", "train_joint_epoch"])
 def test_an_interrupted_run_resumes_to_the_same_weights(tmp_path, monkeypatch, where, whole_run):
     data = S.tiny_data()
     config = S.tiny_config(**SHORT, checkpoint_seconds=0.0)  # a checkpoint after every epoch
@@ -76,7 +76,7 @@ def test_an_interrupted_run_resumes_to_the_same_weights(tmp_path, monkeypatch, w
     assert (tmp_path / "cut" / T.CHECKPOINT).exists() and not (tmp_path / "cut" / T.WEIGHTS).exists()
     monkeypatch.setattr(T, where, real)
     log = T.train(data, tmp_path / "cut", config, progress=False)
-    assert [len(s["epochs"]) for s in log["stages"].values()] == [2, 3, 3]
+    assert [len(s["epochs"]) for s in log["stages"].values()] == [2, 3, 3, 2]
     whole, cut = _state(whole_run), _state(tmp_path / "cut")
     for model in whole:
         for name, tensor in whole[model].items():
@@ -108,3 +108,28 @@ def test_latent_norm_option_fits_the_training_latents(tmp_path):
     assert config["train"]["latent_norm"] is True
     std = models["classifier"].norm.std
     assert not torch.all(std == 1) and torch.equal(std, models["regressor"].norm.std)
+
+
+def test_the_finetune_stage_trains_everything_and_keeps_the_paper_weights(whole_run):
+    log = json.loads((whole_run / "log.json").read_text())
+    epochs = log["stages"]["finetune"]["epochs"]
+    assert len(epochs) == 2 and log["stages"]["finetune"]["done"]
+    assert {"test_accuracy", "test_reconstruction", "test_classifier", "test_regressor"} <= set(epochs[0])
+    saved = torch.load(whole_run / T.WEIGHTS, weights_only=True)
+    for model in ("cae", "classifier", "regressor"):  # every part moved during the joint stage
+        changed = [not torch.equal(saved["models"][model][n], t) for n, t in saved["models_paper"][model].items()]
+        assert any(changed), model
+    paper, _ = T.load_weights(whole_run, setup="paper")
+    for name, tensor in paper["classifier"].state_dict().items():
+        torch.testing.assert_close(tensor, saved["models_paper"]["classifier"][name], rtol=0, atol=0)
+    with pytest.raises(T.TrainError):
+        T.load_weights(whole_run, setup="best")
+
+
+def test_without_the_finetune_stage_both_setups_are_the_same(tmp_path):
+    T.train(S.tiny_data(), tmp_path, S.tiny_config(**SHORT | {"finetune_epochs": 0}), progress=False)
+    saved = torch.load(tmp_path / T.WEIGHTS, weights_only=True)
+    assert json.loads((tmp_path / "log.json").read_text())["stages"]["finetune"]["epochs"] == []
+    for model, state in saved["models"].items():
+        for name, tensor in state.items():
+            assert torch.equal(saved["models_paper"][model][name], tensor)
