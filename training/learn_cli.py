@@ -50,7 +50,7 @@ BUILD_PRESETS: dict[str, BuildPreset] = {
     "fast": BuildPreset(models=6, vertices=600, iterations=5, samples=600, min_degree=2, max_degree=3,
                         data_count=400, geometry_limit=40),
     "standard": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
-                            data_count=3000, geometry_limit=300),
+                            data_count=20000, geometry_limit=300),
     "paper": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
                          data_count=5000, geometry_limit=None),
 }
@@ -69,7 +69,7 @@ def _train_config(args: argparse.Namespace):
     return preset(args.preset, seed=args.seed, cae_epochs=args.cae_epochs, classifier_epochs=args.classifier_epochs,
                   regressor_epochs=args.regressor_epochs, cae_batch_size=args.cae_batch_size,
                   head_batch_size=args.head_batch_size, classifier_loss=args.classifier_loss,
-                  latent_norm=True if args.latent_norm else None, finetune_epochs=args.finetune_epochs,
+                  latent_norm=args.latent_norm, finetune_epochs=args.finetune_epochs,
                   threads=args.threads)
 
 
@@ -230,11 +230,12 @@ def _training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--head-batch-size", type=int, default=None)
     p.add_argument("--classifier-loss", choices=CLASSIFIER_LOSSES, default=None,
                    help="multilabel_soft_margin (the paper's, default) or cross_entropy (an option to compare)")
-    p.add_argument("--latent-norm", action="store_true",
-                   help="standardise the latent at the heads' input (beyond the paper, an option to compare)")
+    p.add_argument("--latent-norm", action=argparse.BooleanOptionalAction, default=None,
+                   help="standardise the latent at the heads' input (beyond the paper; default: the preset's, "
+                        "on in fast and standard)")
     p.add_argument("--finetune-epochs", type=int, default=None,
                    help="epochs of the joint fine-tuning stage after the paper's (beyond the paper; 0: off; "
-                        "standard's default 20)")
+                        "standard's default 10)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 

@@ -109,14 +109,20 @@ class TrainConfig:
 
 
 #: fast: tests and CI (``image2mesh build car --preset fast``, 6 models, end to end: ~1 minute);
-#: standard: shipped bundles, at most 20 minutes of training a category on the 2-core machine
-#: (car, K = 30, 2100 training images, 1 thread, others' jobs running: CAE ~8 s an epoch, the
-#: classifier ~1.5 s, the regressor ~2-4 s; the regressor's test loss is flat after ~60 epochs,
-#: the classifier's accuracy still creeps up at 150); paper: the paper's epochs (section 4.5).
+#: standard: shipped bundles, at most 20 minutes of training a category on the 2-core machine, with
+#: two options beyond the paper that the report compares against the weights before the joint
+#: stage: the latent standardised at the heads' input (without it the frozen-latent regressor's
+#: first epoch saw losses near 10 and collapsed onto the mean kappa) and 10 epochs of joint
+#: fine-tuning. Measured on car (K = 30, 14,000 training images, 1 thread, another job running):
+#: CAE ~50 s an epoch, classifier ~7 s, regressor ~8 s, joint stage ~55 s; short head stages,
+#: because the joint stage trains the heads again; paper: the paper's epochs (section 4.5), none
+#: of the options.
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
-                        cae_batch_size=16, head_batch_size=32, finetune_epochs=4, checkpoint_seconds=30.0),
-    "standard": TrainConfig(preset="standard"),
+                        cae_batch_size=16, head_batch_size=32, latent_norm=True, finetune_epochs=4,
+                        checkpoint_seconds=30.0),
+    "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=20, regressor_epochs=15,
+                            latent_norm=True, finetune_epochs=10),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
 }

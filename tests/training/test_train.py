@@ -17,6 +17,9 @@ def test_presets():
     paper = T.PRESETS["paper"]
     assert (paper.cae_epochs, paper.classifier_epochs, paper.regressor_epochs) == (100, 1000, 1000)
     assert paper.learning_rate == 1e-3 and paper.cae_weight_decay == 1e-5
+    assert (paper.latent_norm, paper.finetune_epochs, paper.classifier_loss) == (False, 0, "multilabel_soft_margin")
+    standard = T.PRESETS["standard"]  # the options beyond the paper that the shipped bundles use
+    assert standard.latent_norm and standard.finetune_epochs > 0
     assert T.preset("fast", seed=3, cae_epochs=None).seed == 3
     with pytest.raises(T.TrainError):
         T.preset("huge")
