@@ -156,8 +156,10 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(func=cmd_data)
 
     from training.learn_cli import add_commands
+    from training.summary import add_command as add_summary
 
     add_commands(sub)
+    add_summary(sub)
     from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
 
     add_service_commands(sub)

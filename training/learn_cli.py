@@ -109,8 +109,9 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
     from training.export import export_bundle
 
     t0 = time.perf_counter()
+    shipped = setup == "final" or args.func is cmd_export  # the build's comparison bundle is never shipped
     bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=version or args.version,
-                                       quantize=args.quantize, graph_float16=args.graph_float16,
+                                       quantize=args.quantize and shipped, graph_float16=args.graph_float16 and shipped,
                                        settings=_eval_settings(args, default_limit), progress=not args.no_progress,
                                        setup=setup)
     print(f"export: {bundle} ({sum(p.stat().st_size for p in bundle.iterdir()) / 2**20:.1f} MiB, "
