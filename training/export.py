@@ -41,7 +41,7 @@ import torch
 
 from service.errors import Image2MeshError
 from service.registry.digest import sha256_file
-from training.train import STAGES, load_weights, software_versions, write_json
+from training.train import STAGES, load_weights, portable_path, software_versions, write_json
 
 FORMAT_VERSION = 1
 ONNX_OPSET = 17
@@ -154,6 +154,17 @@ def _relative_changes(reference: dict[str, Any], shipped: dict[str, Any]) -> dic
     return out
 
 
+def portable_config(config: dict[str, Any]) -> dict[str, Any]:
+    """A run's config.json with its data set and graph paths made relative to the working
+    directory where they lie below it (``training.train.portable_path``), for the bundle."""
+    out = json.loads(json.dumps(config))
+    if out.get("data", {}).get("path"):
+        out["data"]["path"] = portable_path(out["data"]["path"])
+    if out.get("graph"):
+        out["graph"] = portable_path(out["graph"])
+    return out
+
+
 def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
                   settings: Any = None, progress: bool = True, setup: str = "final") -> tuple[Path, Any]:
@@ -168,12 +179,14 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
     from training.evaluate import EvalSettings, evaluate_bundle
 
     settings = settings or EvalSettings()
-    models, config = load_weights(run_dir, setup)
+    models, recorded = load_weights(run_dir, setup)
+    config = portable_config(recorded)
     run_dir = Path(run_dir)
     log = json.loads((run_dir / "log.json").read_text())
     data_info = config["data"]
+    data_dir = Path(data or recorded["data"]["path"])
     category, K = data_info["category"], int(data_info["nodes"])
-    graph_path = Path(graph or config.get("graph") or "")
+    graph_path = Path(graph or recorded.get("graph") or "")
     if not graph_path.is_file():
         raise ExportError(f"{run_dir}: no graph.npz recorded or found ({graph_path}); pass --graph")
     if sha256_file(graph_path) != data_info["graph_sha256"]:
@@ -197,7 +210,6 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
                                                             options=options, setup=setup))
 
         finish({})
-        data_dir = Path(data or data_info["path"])
         evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
         if quantize or graph_float16:
             reference = evaluation.metrics

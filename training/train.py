@@ -181,9 +181,19 @@ def _save_torch(path: Path, obj: Any) -> None:
         raise
 
 
+def portable_path(path: Path | str) -> str:
+    """``path`` relative to the working directory when it lies below it (what a run, a bundle and
+    a report record: no machine's folder names in files that get committed), else absolute."""
+    resolved = Path(path).resolve()
+    try:
+        return str(resolved.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(resolved)
+
+
 def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
     m = data.manifest
-    return {"path": str(Path(folder).resolve()), "category": m["category"], "nodes": int(m["nodes"]),
+    return {"path": portable_path(folder), "category": m["category"], "nodes": int(m["nodes"]),
             "graph_sha256": m["graph_sha256"], "seed": m.get("seed"), "count": int(len(data)),
             "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum())}
 
@@ -342,7 +352,7 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
     torch.set_num_threads(threads)
     run = _Run(out, config, identity["nodes"])
     resumed = run.resume()  # raises before anything is written when the checkpoint is another run's
-    graph_path = str(Path(graph).resolve()) if graph else data.manifest.get("graph_path")
+    graph_path = portable_path(graph) if graph else data.manifest.get("graph_path")
     write_json(out / CONFIG, {"train": asdict(config) | {"threads": threads}, "data": identity, "graph": graph_path,
                               "software": software_versions()})
     t_start = time.perf_counter()

@@ -12,6 +12,7 @@ import learning_support as S  # noqa: E402
 from service.geometry.graph import load_graph  # noqa: E402
 from training.evaluate import EvalSettings  # noqa: E402
 from training.export import ExportError, export_bundle, write_onnx_files  # noqa: E402
+from training.nets.latent_norm import LatentStandardizer  # noqa: E402
 from training.train import load_weights  # noqa: E402
 
 K = 3
@@ -48,6 +49,9 @@ def test_onnx_matches_torch_on_random_inputs(onnx_dir, name):
     for n in (1, 5):  # the batch axis is dynamic
         if name == "encoder.onnx":
             x = rng.uniform(-1, 1, (n, 1, 220, 220)).astype(np.float32)
+        elif isinstance(getattr(module, "norm", None), LatentStandardizer):  # latents like the fitted ones
+            mean, std = module.norm.mean.numpy(), module.norm.std.numpy()
+            x = np.maximum(mean + std * rng.uniform(-2, 2, (n, 2048)), 0).astype(np.float32)
         else:  # latents are ReLU outputs: non-negative
             x = rng.uniform(0, 3, (n, 2048)).astype(np.float32)
         got = s.run([out_name], {in_name: x})[0]

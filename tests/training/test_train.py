@@ -136,3 +136,12 @@ def test_without_the_finetune_stage_both_setups_are_the_same(tmp_path):
     for model, state in saved["models"].items():
         for name, tensor in state.items():
             assert torch.equal(saved["models_paper"][model][name], tensor)
+
+
+def test_recorded_paths_are_relative_below_the_working_directory(tmp_path, monkeypatch):
+    (tmp_path / "build" / "data").mkdir(parents=True)
+    monkeypatch.chdir(tmp_path)
+    assert T.portable_path("build/data") == "build/data"
+    assert T.portable_path(tmp_path / "build" / "data") == "build/data"
+    outside = tmp_path.parent
+    assert T.portable_path(outside) == str(outside.resolve())
