@@ -33,13 +33,18 @@ def image_batch(images: np.ndarray, idx: torch.Tensor) -> torch.Tensor:
 
 
 def _optimise(n: int, batch_size: int, generator: torch.Generator, optimizer: torch.optim.Optimizer,
-              batch_loss: Callable[[torch.Tensor], torch.Tensor], progress: Progress | None = None) -> float:
-    """One epoch of optimizer steps on ``batch_loss(idx)`` over shuffled batches; mean loss."""
+              batch_loss: Callable[[torch.Tensor], torch.Tensor], progress: Progress | None = None,
+              clip: float | None = None) -> float:
+    """One epoch of optimizer steps on ``batch_loss(idx)`` over shuffled batches; mean loss.
+    ``clip``: rescale the gradients to at most this global norm before each step."""
     total, seen = 0.0, 0
+    params = [p for group in optimizer.param_groups for p in group["params"]]
     for idx in batches(n, batch_size, generator):
         loss = batch_loss(idx)
         optimizer.zero_grad(set_to_none=True)
         loss.backward()
+        if clip is not None:
+            nn.utils.clip_grad_norm_(params, clip)
         optimizer.step()
         total += loss.item() * len(idx)
         seen += len(idx)
@@ -117,9 +122,10 @@ def joint_losses(models: dict[str, nn.Module], cls_loss: nn.Module, x: torch.Ten
 
 def train_joint_epoch(models: dict[str, nn.Module], cls_loss: nn.Module, images: np.ndarray, labels: torch.Tensor,
                       kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
-                      generator: torch.Generator, weights: tuple[float, float, float]) -> float:
+                      generator: torch.Generator, weights: tuple[float, float, float],
+                      clip: float | None = None) -> float:
     """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
-    trained together; mean weighted loss."""
+    trained together (gradient norm clipped to ``clip``); mean weighted loss."""
     for m in models.values():
         m.train()
 
@@ -127,7 +133,7 @@ def train_joint_epoch(models: dict[str, nn.Module], cls_loss: nn.Module, images:
         parts = joint_losses(models, cls_loss, image_batch(images, idx), labels[idx], kappa[idx])[:3]
         return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
 
-    return _optimise(len(images), batch_size, generator, optimizer, batch_loss)
+    return _optimise(len(images), batch_size, generator, optimizer, batch_loss, clip=clip)
 
 
 @torch.no_grad()

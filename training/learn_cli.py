@@ -127,7 +127,7 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
 
 
 def cmd_export(args: argparse.Namespace) -> int:
-    _export(args, args.run, args.out, args.data, args.graph, args.report, setup=args.setup)
+    _export(args, args.run, args.out, args.data, args.graph, args.report, setup=args.setup, compare=args.compare)
     return 0
 
 
@@ -275,6 +275,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--report", type=Path, default=None, help="also write the evaluation report here")
     e.add_argument("--setup", choices=("final", "paper"), default="final",
                    help="final: the run's last weights; paper: those before its joint fine-tuning stage")
+    e.add_argument("--compare", type=Path, nargs="+", default=None, metavar="BUNDLE",
+                   help="other bundles whose metrics the report (--report) shows beside this one's")
     _export_options(e)
     _eval_options(e)
     e.set_defaults(func=cmd_export)

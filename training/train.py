@@ -88,7 +88,8 @@ class TrainConfig:
     classifier_loss: str = "multilabel_soft_margin"
     latent_norm: bool = False  # beyond the paper: standardise the latent at the heads' input
     finetune_epochs: int = 0  # beyond the paper: the joint stage (module docstring); 0 = off
-    finetune_learning_rate: float = 1e-3
+    finetune_learning_rate: float = 3e-4
+    finetune_clip: float = 1.0  # the gradients' global norm is clipped to this in the joint stage
     finetune_weights: tuple[float, float, float] = (1.0, 1.0, 10.0)  # reconstruction, classifier, regressor
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
@@ -113,8 +114,10 @@ class TrainConfig:
 #: two options beyond the paper that the report compares against the weights before the joint
 #: stage: the latent standardised at the heads' input (without it the frozen-latent regressor's
 #: first epoch saw losses near 10 and collapsed onto the mean kappa) and 10 epochs of joint
-#: fine-tuning. Measured on car (K = 30, 14,000 training images, 1 thread, another job running):
-#: CAE ~50 s an epoch, classifier ~7 s, regressor ~8 s, joint stage ~55 s; short head stages,
+#: fine-tuning (Adam 3e-4, gradients clipped to norm 1: at 1e-3 unclipped, the car run's tenth joint
+#: epoch diverged, train loss 0.063 -> 0.107 and test accuracy 57 % -> 23 %). Measured on car
+#: (K = 30, 14,000 training images, 1 thread, other jobs running): CAE ~50 s an epoch, classifier
+#: ~5 s, regressor ~7 s, joint stage ~80-140 s; short head stages,
 #: because the joint stage trains the heads again; paper: the paper's epochs (section 4.5), none
 #: of the options.
 PRESETS: dict[str, TrainConfig] = {
@@ -408,7 +411,8 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, cls_loss: torch.
         for epoch in range(len(stage_log["epochs"]) + 1, config.finetune_epochs + 1):
             t0 = time.perf_counter()
             loss = train_joint_epoch(run.models, cls_loss, train_set.images, labels[0], kappa[0], run.optimizer,
-                                     config.cae_batch_size, _generator(config.seed, "finetune", epoch), w)
+                                     config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
+                                     clip=config.finetune_clip)
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
                 t = joint_test(run.models, cls_loss, test_set.images, labels[1], kappa[1])

@@ -145,3 +145,16 @@ def test_recorded_paths_are_relative_below_the_working_directory(tmp_path, monke
     assert T.portable_path(tmp_path / "build" / "data") == "build/data"
     outside = tmp_path.parent
     assert T.portable_path(outside) == str(outside.resolve())
+
+
+def test_clipping_bounds_each_step():
+    from training.engine import _optimise
+
+    lin = torch.nn.Linear(4, 1)
+    before = torch.cat([p.detach().flatten().clone() for p in lin.parameters()])
+    opt = torch.optim.SGD(lin.parameters(), lr=1.0)
+    x = torch.full((8, 4), 100.0)
+    _optimise(8, 8, torch.Generator().manual_seed(0), opt, lambda idx: (lin(x[idx]) ** 2).mean(), clip=0.5)
+    after = torch.cat([p.detach().flatten() for p in lin.parameters()])
+    assert 0 < float((after - before).norm()) <= 0.5 + 1e-6
+    assert T.PRESETS["standard"].finetune_clip == 1.0
