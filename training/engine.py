@@ -110,18 +110,18 @@ def head_loss(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, target
     return float(loss_fn(outputs, targets)), outputs
 
 
-def joint_losses(models: dict[str, nn.Module], cls_loss: nn.Module, x: torch.Tensor, label: torch.Tensor,
+def joint_losses(models: dict[str, nn.Module], losses: dict[str, nn.Module], x: torch.Tensor, label: torch.Tensor,
                  kappa: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
     """(reconstruction MSE, classifier loss, regressor MSE, logits) of one batch through the
     shared encoder: the objectives of the joint fine-tuning stage."""
     z = models["cae"].encoder(x)
     logits = models["classifier"](z)
     rec = nn.functional.mse_loss(models["cae"].decoder(z), x)
-    return rec, cls_loss(logits, label), nn.functional.mse_loss(models["regressor"](z), kappa), logits
+    return rec, losses["classifier"](logits, label), losses["regressor"](models["regressor"](z), kappa), logits
 
 
-def train_joint_epoch(models: dict[str, nn.Module], cls_loss: nn.Module, images: np.ndarray, labels: torch.Tensor,
-                      kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
+def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray,
+                      labels: torch.Tensor, kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
                       generator: torch.Generator, weights: tuple[float, float, float],
                       clip: float | None = None) -> float:
     """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
@@ -130,21 +130,21 @@ def train_joint_epoch(models: dict[str, nn.Module], cls_loss: nn.Module, images:
         m.train()
 
     def batch_loss(idx: torch.Tensor) -> torch.Tensor:
-        parts = joint_losses(models, cls_loss, image_batch(images, idx), labels[idx], kappa[idx])[:3]
+        parts = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx])[:3]
         return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, clip=clip)
 
 
 @torch.no_grad()
-def joint_test(models: dict[str, nn.Module], cls_loss: nn.Module, images: np.ndarray, labels: torch.Tensor,
+def joint_test(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray, labels: torch.Tensor,
                kappa: torch.Tensor, batch_size: int = 128) -> dict[str, float]:
     """Mean reconstruction, classifier and regressor losses and the index accuracy on a split."""
     for m in models.values():
         m.eval()
     sums = np.zeros(4)
     for idx in batches(len(images), batch_size):
-        rec, cls, reg, logits = joint_losses(models, cls_loss, image_batch(images, idx), labels[idx], kappa[idx])
+        rec, cls, reg, logits = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx])
         sums += np.array([float(rec), float(cls), float(reg), float((logits.argmax(1) == labels[idx]).sum())
                           / len(idx)]) * len(idx)
     rec, cls, reg, acc = (float(v) for v in sums / max(len(images), 1))

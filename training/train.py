@@ -54,7 +54,7 @@ from training.engine import (
     train_head_epoch,
     train_joint_epoch,
 )
-from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor
+from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor, build_regressor_loss
 
 STAGES = ("cae", "classifier", "regressor", "finetune")
 CONFIG, LOG, CHECKPOINT, WEIGHTS = "config.json", "log.json", "checkpoint.pt", "weights.pt"
@@ -87,6 +87,7 @@ class TrainConfig:
     cae_weight_decay: float = 1e-5
     classifier_loss: str = "multilabel_soft_margin"
     latent_norm: bool = False  # beyond the paper: standardise the latent at the heads' input
+    target_norm: bool = False  # beyond the paper: the regressor learns kappa in standardised units
     finetune_epochs: int = 0  # beyond the paper: the joint stage (module docstring); 0 = off
     finetune_learning_rate: float = 3e-4
     finetune_clip: float = 1.0  # the gradients' global norm is clipped to this in the joint stage
@@ -122,10 +123,11 @@ class TrainConfig:
 #: of the options.
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
-                        cae_batch_size=16, head_batch_size=32, latent_norm=True, finetune_epochs=4,
-                        checkpoint_seconds=30.0),
+                        cae_batch_size=16, head_batch_size=32, latent_norm=True, target_norm=True,
+                        finetune_epochs=4, finetune_weights=(1.0, 1.0, 0.1), checkpoint_seconds=30.0),
     "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=20, regressor_epochs=15,
-                            latent_norm=True, finetune_epochs=10),
+                            latent_norm=True, target_norm=True, finetune_epochs=10,
+                            finetune_weights=(1.0, 1.0, 0.1)),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
 }
@@ -201,10 +203,10 @@ def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
             "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum())}
 
 
-def build_models(n_nodes: int, latent_norm: bool = False) -> dict[str, torch.nn.Module]:
+def build_models(n_nodes: int, latent_norm: bool = False, target_norm: bool = False) -> dict[str, torch.nn.Module]:
     """``{"cae", "classifier", "regressor"}`` freshly initialised (seed torch first)."""
     return {"cae": build_cae(), "classifier": build_classifier(n_nodes, latent_norm=latent_norm),
-            "regressor": build_regressor(n_nodes, latent_norm=latent_norm)}
+            "regressor": build_regressor(n_nodes, latent_norm=latent_norm, target_norm=target_norm)}
 
 
 def _generator(seed: int, stage: str, epoch: int) -> torch.Generator:
@@ -217,7 +219,7 @@ class _Run:
     def __init__(self, out: Path, config: TrainConfig, n_nodes: int) -> None:
         self.out, self.config = out, config
         torch.manual_seed(config.seed)
-        self.models = build_models(n_nodes, config.latent_norm)
+        self.models = build_models(n_nodes, config.latent_norm, config.target_norm)
         self.log: dict[str, Any] = {"stages": {s: {"epochs": [], "seconds": 0.0, "done": False} for s in STAGES}}
         self.optimizer: torch.optim.Optimizer | None = None
         self.paper_models: dict[str, Any] | None = None  # the weights before the finetune stage
@@ -376,7 +378,10 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
                               torch.from_numpy(test_set.index.astype(np.int64))),
                "regressor": (torch.from_numpy(train_set.kappa.astype(np.float32)),
                              torch.from_numpy(test_set.kappa.astype(np.float32)))}
-    losses = {"classifier": build_classifier_loss(config.classifier_loss), "regressor": torch.nn.MSELoss()}
+    if config.target_norm and not run.log["stages"]["regressor"]["done"]:  # from the same kappas on a resume
+        run.models["regressor"].fit_targets(targets["regressor"][0])
+    losses = {"classifier": build_classifier_loss(config.classifier_loss),
+              "regressor": build_regressor_loss(run.models["regressor"])}
     for stage, following in (("classifier", "regressor"), ("regressor", "done")):
         if not run.log["stages"][stage]["done"]:
             _train_head(run, stage, losses[stage], z, targets[stage], resumed, progress)
@@ -387,7 +392,7 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
         del z
         if run.paper_models is None:
             run.paper_models = {k: {n: t.clone() for n, t in m.state_dict().items()} for k, m in run.models.items()}
-        _finetune(run, train_set, test_set, losses["classifier"], resumed, progress)
+        _finetune(run, train_set, test_set, losses, resumed, progress)
         run.log["stages"]["finetune"]["done"] = True
         run.optimizer = None
     run.log["seconds_this_session"] = round(time.perf_counter() - t_start, 3)
@@ -398,8 +403,8 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
     return run.log
 
 
-def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, cls_loss: torch.nn.Module, resumed: str | None,
-              progress: bool) -> None:
+def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, losses: dict[str, torch.nn.Module],
+              resumed: str | None, progress: bool) -> None:
     config, stage_log = run.config, run.log["stages"]["finetune"]
     if resumed != "finetune" or run.optimizer is None:
         run.optimizer = run.make_optimizer("finetune")
@@ -410,12 +415,12 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, cls_loss: torch.
         bar.update(len(stage_log["epochs"]))
         for epoch in range(len(stage_log["epochs"]) + 1, config.finetune_epochs + 1):
             t0 = time.perf_counter()
-            loss = train_joint_epoch(run.models, cls_loss, train_set.images, labels[0], kappa[0], run.optimizer,
+            loss = train_joint_epoch(run.models, losses, train_set.images, labels[0], kappa[0], run.optimizer,
                                      config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
                                      clip=config.finetune_clip)
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
-                t = joint_test(run.models, cls_loss, test_set.images, labels[1], kappa[1])
+                t = joint_test(run.models, losses, test_set.images, labels[1], kappa[1])
                 entry |= {"test_loss": w[0] * t["reconstruction"] + w[1] * t["classifier"] + w[2] * t["regressor"],
                           "test_accuracy": t["accuracy"], "test_reconstruction": t["reconstruction"],
                           "test_classifier": t["classifier"], "test_regressor": t["regressor"]}
@@ -436,7 +441,8 @@ def load_weights(run_dir: Path, setup: str = "final") -> tuple[dict[str, torch.n
     if not (run_dir / WEIGHTS).exists():
         raise TrainError(f"{run_dir}: no {WEIGHTS}; has the run finished? (run image2mesh train again to resume)")
     saved = torch.load(run_dir / WEIGHTS, map_location="cpu", weights_only=True)
-    models = build_models(int(saved["n_nodes"]), bool(saved["config"].get("latent_norm", False)))
+    models = build_models(int(saved["n_nodes"]), bool(saved["config"].get("latent_norm", False)),
+                          bool(saved["config"].get("target_norm", False)))
     for k, m in models.items():
         m.load_state_dict(saved["models_paper" if setup == "paper" and "models_paper" in saved else "models"][k])
         m.eval()

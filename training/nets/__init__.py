@@ -12,8 +12,8 @@ from __future__ import annotations
 from .cae import LATENT_SIZE, ConvAutoencoder, Decoder, Encoder, build_cae
 from .classifier import IndexClassifier, build_classifier, build_classifier_loss
 from .latent_norm import LatentStandardizer
-from .regressor import KappaRegressor, build_regressor
+from .regressor import KappaRegressor, build_regressor, build_regressor_loss
 
 __all__ = ["LATENT_SIZE", "ConvAutoencoder", "Decoder", "Encoder", "IndexClassifier", "KappaRegressor",
            "LatentStandardizer",
-           "build_cae", "build_classifier", "build_classifier_loss", "build_regressor"]
+           "build_cae", "build_classifier", "build_classifier_loss", "build_regressor", "build_regressor_loss"]

@@ -13,6 +13,14 @@ from torch import nn
 from .cae import LATENT_SIZE
 
 
+@torch.no_grad()
+def standard_stats(x: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """(mean, std) per column of x (n, d); columns that never vary keep a floor of a hundredth of
+    the mean spread, so an unseen value cannot blow up (std 1 for a single row)."""
+    std = x.std(dim=0) if len(x) > 1 else torch.ones(x.shape[1], dtype=x.dtype)
+    return x.mean(dim=0), std.clamp_min(1e-2 * float(std.mean()) + 1e-12)
+
+
 class LatentStandardizer(nn.Module):
     """latent (N, 2048) -> (latent - mean) / std; the identity until ``fit``."""
 
@@ -26,11 +34,10 @@ class LatentStandardizer(nn.Module):
 
     @torch.no_grad()
     def fit(self, latents: torch.Tensor) -> None:
-        """Take the statistics of latents (n, 2048); features that never vary keep a floor of a
-        hundredth of the mean spread, so an unseen value cannot blow up."""
-        std = latents.std(dim=0) if len(latents) > 1 else torch.ones_like(self.std)
-        self.mean.copy_(latents.mean(dim=0))
-        self.std.copy_(std.clamp_min(1e-2 * float(std.mean()) + 1e-12))
+        """Take the statistics of latents (n, 2048) (``standard_stats``)."""
+        mean, std = standard_stats(latents)
+        self.mean.copy_(mean)
+        self.std.copy_(std)
 
     def forward(self, latent: torch.Tensor) -> torch.Tensor:
         return (latent - self.mean) / self.std

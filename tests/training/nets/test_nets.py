@@ -77,3 +77,25 @@ def test_latent_norm_option_standardises_inside_the_head():
     assert {"norm.mean", "norm.std"} <= set(cls.state_dict())
     assert build_regressor(4, latent_norm=True)(z).shape == (50, 100)
     assert "norm.mean" not in build_classifier(4).state_dict()
+
+
+def test_target_norm_learns_in_standard_units_and_returns_raw_kappa():
+    from training.nets import build_regressor_loss
+
+    torch.manual_seed(0)
+    kappa = torch.cat([0.01 * torch.randn(50, 96), torch.rand(50, 4)], dim=1)  # tiny dP, large alphas
+    reg = build_regressor(4, target_norm=True)
+    reg.fit_targets(kappa)
+    torch.testing.assert_close(reg.mean, kappa.mean(0))
+    z = torch.rand(3, 2048)
+    torch.testing.assert_close(reg(z), reg.layers(z) * reg.std + reg.mean)
+    loss = build_regressor_loss(reg)
+    err = torch.zeros(1, 100)
+    err[0, 0] = 0.01  # one dP value off by a dP spread costs as much as an alpha off by an alpha spread
+    small = loss(kappa[:1] + err, kappa[:1])
+    err = torch.zeros(1, 100)
+    err[0, 99] = float(reg.std[99]) * 0.01 / float(reg.std[0])
+    assert float(small) == pytest.approx(float(loss(kappa[:1] + err, kappa[:1])), rel=1e-4)
+    plain = build_regressor(4)
+    assert isinstance(build_regressor_loss(plain), torch.nn.MSELoss)
+    assert "mean" not in plain.state_dict() and "mean" in reg.state_dict()
