@@ -422,8 +422,9 @@ def _options(manifest: dict[str, Any]) -> str:
     if cfg.get("finetune_epochs"):
         parts.append("paper setup (before the joint stage)" if setup == "paper"
                      else f"joint fine-tuning {cfg['finetune_epochs']} epochs")
-    parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("int8 heads", opts.get("quantize")),
-                                    ("float16 graph", opts.get("graph_float16"))) if on]
+    parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
+                                    ("int8 heads", opts.get("quantize")), ("float16 graph", opts.get("graph_float16")))
+              if on]
     return ", ".join(parts)
 
 
