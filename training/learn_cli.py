@@ -104,14 +104,14 @@ def cmd_train(args: argparse.Namespace) -> int:
 
 def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, graph: Path | None,
             report: Path | None, default_limit: int | None = None, *, setup: str = "final",
-            compare: list[Path] | None = None, version: str | None = None) -> Path:
+            compare: list[Path] | None = None, version: str | None = None, size_options: bool = True) -> Path:
     from training.evaluate import write_report
     from training.export import export_bundle
 
     t0 = time.perf_counter()
-    shipped = setup == "final" or args.func is cmd_export  # the build's comparison bundle is never shipped
     bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=version or args.version,
-                                       quantize=args.quantize and shipped, graph_float16=args.graph_float16 and shipped,
+                                       quantize=args.quantize and size_options,
+                                       graph_float16=args.graph_float16 and size_options,
                                        settings=_eval_settings(args, default_limit), progress=not args.no_progress,
                                        setup=setup)
     print(f"export: {bundle} ({sum(p.stat().st_size for p in bundle.iterdir()) / 2**20:.1f} MiB, "
@@ -204,7 +204,8 @@ def cmd_build(args: argparse.Namespace) -> int:
         from training.export import default_version
 
         paper = _export(args, out / "run", out / "paper_models", out / "data", graph, None, p.geometry_limit,
-                        setup="paper", version=f"{args.version or default_version()}-paper")
+                        setup="paper", version=f"{args.version or default_version()}-paper",
+                        size_options=False)  # the comparison bundle is never shipped
         compare = [paper]
     bundle = _export(args, out / "run", out / "models", out / "data", graph, out / "report", p.geometry_limit,
                      compare=compare)

@@ -19,10 +19,7 @@ from typing import Any
 from service.errors import Image2MeshError
 
 MIN_ACCURACY, MIN_IOU = 0.90, 0.60
-#: the paper's Table 1 (synthetic): index accuracy (%) and IoU
-PAPER = {"car": (92.13, 0.664), "bicycle": (92.07, 0.795), "motorbike": (97.80, 0.679),
-         "aeroplane": (77.33, 0.551), "bus": (90.20, 0.776), "chair": (87.33, 0.403),
-         "diningtable": (73.60, 0.332), "sofa": (76.20, 0.402)}
+PAPER_CATEGORIES = ("car", "bicycle", "motorbike", "aeroplane", "bus", "chair", "diningtable", "sofa")
 
 
 class SummaryError(Image2MeshError):
@@ -49,10 +46,9 @@ def latest_manifests(root: Path) -> dict[str, dict[str, Any]]:
 
 
 def beats(metrics: dict[str, Any]) -> tuple[bool, bool]:
-    """(full better than both baselines on dist_3D, on IoU)."""
-    b = metrics["baselines"]
-    return (metrics["dist3d"] < min(b["template"]["dist3d"], b["template_ffd"]["dist3d"]),
-            metrics["iou"] > max(b["template"]["iou"], b["template_ffd"]["iou"]))
+    """(full better than both baselines on dist_3D, on IoU): the evaluation's own verdict."""
+    verdict = metrics["full_beats_baselines"]
+    return bool(verdict["dist3d"]), bool(verdict["iou"])
 
 
 def _met(ok: bool) -> str:
@@ -60,7 +56,9 @@ def _met(ok: bool) -> str:
 
 
 def summary_markdown(manifests: dict[str, dict[str, Any]]) -> str:
-    order = [c for c in PAPER if c in manifests] + sorted(set(manifests) - set(PAPER))
+    from training.evaluate import PAPER_TABLE1  # (CAE MSE, t, Acc %, Prec, Rec, t, Params MSE, t, dist_3D, IoU)
+
+    order = [c for c in PAPER_CATEGORIES if c in manifests] + sorted(set(manifests) - set(PAPER_CATEGORIES))
     lines = ["| category | version | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D full / template / +FFD "
              "| IoU full / template / +FFD | beats both (dist_3D, IoU) | paper Acc (%) | paper IoU |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -72,7 +70,7 @@ def summary_markdown(manifests: dict[str, dict[str, Any]]) -> str:
         all_beat &= d_ok and i_ok
         acc.append(m["accuracy"])
         iou.append(m["iou"])
-        paper = PAPER.get(cat)
+        paper = (PAPER_TABLE1[cat][2], PAPER_TABLE1[cat][9]) if cat in PAPER_TABLE1 else None
         lines.append(f"| {cat} | {manifests[cat].get('version')} | {100 * m['accuracy']:.1f} | "
                      f"{100 * m['precision']:.1f} | {100 * m['recall']:.1f} | {m['kappa_mse']:.4f} | "
                      f"{m['dist3d']:.4f} / {b['template']['dist3d']:.4f} / {b['template_ffd']['dist3d']:.4f} | "
@@ -80,8 +78,10 @@ def summary_markdown(manifests: dict[str, dict[str, Any]]) -> str:
                      f"{'yes' if d_ok else 'no'}, {'yes' if i_ok else 'no'} | "
                      f"{paper[0] if paper else '-'} | {paper[1] if paper else '-'} |")
     mean_acc, mean_iou = sum(acc) / len(acc), sum(iou) / len(iou)
-    lines.append(f"| **mean of {len(order)}** | | {100 * mean_acc:.1f} | | | | | {mean_iou:.3f} | | 85.86 | 0.575 |")
-    missing = sorted(set(PAPER) - set(manifests))
+    mean = PAPER_TABLE1["mean"]
+    lines.append(f"| **mean of {len(order)}** | | {100 * mean_acc:.1f} | | | | | {mean_iou:.3f} | | "
+                 f"{mean[2]} | {mean[9]} |")
+    missing = sorted(set(PAPER_CATEGORIES) - set(manifests))
     verdict = [f"- mean index accuracy {100 * mean_acc:.1f} % (bar 90 %): **{_met(mean_acc >= MIN_ACCURACY)}**",
                f"- mean IoU {mean_iou:.3f} (bar 0.60): **{_met(mean_iou >= MIN_IOU)}**",
                f"- full method better than both baselines on dist_3D and IoU in every category: "

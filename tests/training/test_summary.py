@@ -10,7 +10,8 @@ def _manifest(root, category, version, created, acc, iou, base_iou, dist=0.01, b
     base = {"dist3d": base_dist, "iou": base_iou}
     m = {"category": category, "version": version, "created_at": created,
          "metrics": {"accuracy": acc, "precision": acc, "recall": acc, "kappa_mse": 0.001, "dist3d": dist,
-                     "iou": iou, "baselines": {"template": base, "template_ffd": base}}}
+                     "iou": iou, "baselines": {"template": base, "template_ffd": base},
+                     "full_beats_baselines": {"dist3d": dist < base_dist, "iou": iou > base_iou}}}
     (folder / "manifest.json").write_text(json.dumps(m))
 
 
