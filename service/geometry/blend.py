@@ -7,14 +7,18 @@ kappa (96 + K,) float: ``kappa[:96]`` is dP (32, 3) row-major in the free-point 
 Blend. With node c's vertices ``V_c`` (n, 3), its FFD ``S_ffd = B (P + Phi dP)`` (n, 3) and the
 correspondences ``V_c^i`` (n, 3) for ``i in Omega_c`` (c's vertex order, on model i's surface),
 
-    a = alpha restricted to Omega_c + {c}, then divided by its sum        (sum a = 1)
+    a = alpha restricted to Omega_c + {c}, negatives set to 0, divided by its sum
+                                                               (a >= 0, sum a = 1)
     V = S_ffd + sum_{i in Omega_c} a_i (V_c^i - V_c)
       = a_c S_ffd + sum_{i in Omega_c} a_i (V_c^i + B Phi dP)
 
 so each correspondence is carried through the node's FFD displacement field, the faces are
-``F_c``, and alpha = one-hot(c) gives exactly ``S_ffd``. Normalising makes the combination
-affine (it cannot shrink or shift the shape); when the restricted alphas sum to almost nothing
-(|sum| < ``MIN_ALPHA_SUM``) the blend falls back to one-hot(c).
+``F_c``, and alpha = one-hot(c) gives exactly ``S_ffd``. The weights are projected onto the
+simplex (clip at 0, then normalise) so the combination is convex, as the synthetic alphas are
+(Dirichlet draws): every vertex stays inside the hull of its correspondences. A regressed alpha
+vector that is small or mixed in sign would otherwise be divided by a small sum and extrapolate
+far outside it (crumpled meshes). When the clipped alphas sum to almost nothing
+(< ``MIN_ALPHA_SUM``) the blend falls back to one-hot(c).
 """
 from __future__ import annotations
 
@@ -40,14 +44,14 @@ def unpack_kappa(kappa: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarra
 
 
 def blend_weights(alphas: np.ndarray, node: int, neighbours: np.ndarray) -> tuple[float, np.ndarray]:
-    """Normalised ``(a_c, a_neighbours)`` from alphas (K,) over all nodes.
+    """Convex ``(a_c, a_neighbours)`` from alphas (K,) over all nodes.
 
-    neighbours : (k,) int, Omega_c. Returns a_c and (k,) float64 with ``a_c + sum = 1``.
+    neighbours : (k,) int, Omega_c. Returns a_c and (k,) float64, all >= 0, with ``a_c + sum = 1``.
     """
-    a_c = float(alphas[node])
-    a_n = np.asarray(alphas, np.float64)[np.asarray(neighbours, np.int64)]
+    a_c = max(float(alphas[node]), 0.0)
+    a_n = np.clip(np.asarray(alphas, np.float64)[np.asarray(neighbours, np.int64)], 0.0, None)
     total = a_c + float(a_n.sum())
-    if abs(total) < MIN_ALPHA_SUM:
+    if total < MIN_ALPHA_SUM:
         return 1.0, np.zeros_like(a_n)
     return a_c / total, a_n / total
 

@@ -82,6 +82,40 @@ def test_alphas_are_normalised_and_masked_to_the_subgraph():
                                atol=1e-12)
 
 
+@settings(max_examples=25, deadline=None)
+@given(st.integers(0, 4), st.integers(0, 2**32 - 1))
+def test_mixed_sign_alphas_blend_convexly(node, seed):
+    # a regressed alpha vector can be small and mixed in sign; dividing by its sum would
+    # extrapolate. The blend clips at 0, so every vertex stays in the hull of its correspondences.
+    g = random_graph()
+    rng = np.random.default_rng(seed)
+    nb = g.neighbors[node]
+    alphas = np.zeros(g.n_nodes)
+    alphas[node] = rng.uniform(-0.05, 0.05)
+    alphas[nb] = rng.uniform(-0.05, 0.05, len(nb))
+    r = reconstruct(g, node, blend.pack_kappa(np.zeros((32, 3)), alphas))
+    a_c, w = blend.blend_weights(alphas, node, nb)
+    assert a_c >= 0 and np.all(w >= 0) and np.isclose(a_c + w.sum(), 1.0)
+    clipped = np.clip(alphas, 0, None)
+    if clipped[node] + clipped[nb].sum() < blend.MIN_ALPHA_SUM:
+        np.testing.assert_allclose(r.final, g.nodes[node].vertices, atol=1e-12)
+        return
+    candidates = np.concatenate([g.nodes[node].vertices[None], g.correspondences[node]])  # (k + 1, n, 3)
+    assert np.all(r.final >= candidates.min(axis=0) - 1e-12)
+    assert np.all(r.final <= candidates.max(axis=0) + 1e-12)
+    np.testing.assert_allclose(r.final, np.tensordot(np.concatenate([[a_c], w]), candidates, axes=1), atol=1e-12)
+
+
+def test_negative_alphas_are_clipped_before_normalising():
+    g = random_graph()
+    node = 3
+    nb = g.neighbors[node]
+    alphas = np.zeros(g.n_nodes)
+    alphas[node], alphas[nb[0]] = 0.02, -0.015  # sum 0.005: plain normalising would give a_c = 4
+    a_c, w = blend.blend_weights(alphas, node, nb)
+    assert a_c == 1.0 and np.all(w == 0)
+
+
 def test_near_zero_alpha_sum_falls_back_to_the_ffd():
     g = random_graph()
     r = reconstruct(g, 0, np.zeros(96 + g.n_nodes))
