@@ -114,19 +114,21 @@ class TrainConfig:
 #: standard: shipped bundles, at most 20 minutes of training a category on the 2-core machine, with
 #: two options beyond the paper that the report compares against the weights before the joint
 #: stage: the latent standardised at the heads' input (without it the frozen-latent regressor's
-#: first epoch saw losses near 10 and collapsed onto the mean kappa) and 10 epochs of joint
+#: first epoch saw losses near 10 and collapsed onto the mean kappa) and 4 epochs of joint
 #: fine-tuning (Adam 3e-4, gradients clipped to norm 1: at 1e-3 unclipped, the car run's tenth joint
-#: epoch diverged, train loss 0.063 -> 0.107 and test accuracy 57 % -> 23 %). Measured on car
-#: (K = 30, 14,000 training images, 1 thread, other jobs running): CAE ~50 s an epoch, classifier
-#: ~5 s, regressor ~7 s, joint stage ~80-140 s; short head stages,
-#: because the joint stage trains the heads again; paper: the paper's epochs (section 4.5), none
-#: of the options.
+#: epoch diverged, train loss 0.063 -> 0.107 and test accuracy 57 % -> 23 %). Epochs from the car
+#: run of 2026.12.14 (K = 30, 14,000 training images, 1 thread, another build on the other core):
+#: CAE ~80 s an epoch, test loss still falling at 8; classifier ~5 s, test accuracy flat after
+#: 15 (0.596, then 0.59-0.60); regressor ~8 s, best test loss at epoch 8 (0.912); joint stage
+#: ~83 s, test accuracy highest at epochs 2-4 (0.626-0.630) and 0.617 at 10. That is ~19 minutes
+#: against 29 with the earlier 20 / 15 / 10. paper: the paper's epochs (section 4.5), none of the
+#: options.
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
                         cae_batch_size=16, head_batch_size=32, latent_norm=True, target_norm=True,
                         finetune_epochs=4, finetune_weights=(1.0, 1.0, 0.1), checkpoint_seconds=30.0),
-    "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=20, regressor_epochs=15,
-                            latent_norm=True, target_norm=True, finetune_epochs=10,
+    "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=15, regressor_epochs=10,
+                            latent_norm=True, target_norm=True, finetune_epochs=4,
                             finetune_weights=(1.0, 1.0, 0.1)),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
