@@ -117,7 +117,7 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
-              ) -> dict[str, Any]:
+              source: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -140,7 +140,8 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "training": {"preset": config["train"]["preset"], "seed": config["train"]["seed"],
                      "data_size": data["count"], "train_size": data["train"], "test_size": data["test"],
                      "data_path": data["path"], "config": config["train"], "setup": setup,
-                     "seconds": {s: stages.get(s, {}).get("seconds") for s in STAGES}},
+                     "seconds": {s: stages.get(s, {}).get("seconds") for s in STAGES},
+                     "source": source or {"kind": "run"}},
         "software": config.get("software", {}) | software_versions(),
         "size_options": options,
     }
@@ -169,30 +170,64 @@ def portable_config(config: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
+def _source(source: Path, setup: str) -> tuple[Any, dict[str, Any], dict[str, Any], str, Path | None, dict[str, Any]]:
+    """What a bundle is made from: a run folder (its weights) or an unchanged earlier bundle (its
+    ONNX files). Returns (write the ONNX files into a folder, config, log, setup, recorded graph,
+    the manifest's ``training.source``)."""
+    source = Path(source)
+    manifest_path = source / "manifest.json"
+    if manifest_path.is_file() and not (source / "weights.pt").exists():
+        manifest = json.loads(manifest_path.read_text())
+        opts = manifest.get("size_options") or {}
+        if opts.get("quantize") or opts.get("graph_float16"):
+            raise ExportError(f"{source}: a bundle with size options cannot be exported again (its float32 "
+                              f"weights or float64 graph are gone); export from the run or an unchanged bundle")
+        missing = [n for n in (*ONNX_FILES, "graph.npz", "training.json") if not (source / n).is_file()]
+        if missing:
+            raise ExportError(f"{source}: not a complete bundle, missing {', '.join(missing)}")
+        recorded = json.loads((source / "training.json").read_text())
+
+        def write(folder: Path) -> None:
+            for name in ONNX_FILES:
+                shutil.copyfile(source / name, folder / name)
+
+        origin = {"kind": "bundle", "category": manifest.get("category"), "version": manifest.get("version"),
+                  "manifest_sha256": sha256_file(manifest_path)}
+        return (write, portable_config(recorded["config"]), recorded["log"],
+                manifest.get("training", {}).get("setup", "final"), source / "graph.npz", origin)
+    models, config = load_weights(source, setup)
+
+    def write_models(folder: Path) -> None:
+        write_onnx_files(models, folder)
+
+    log = json.loads((source / "log.json").read_text())
+    return (write_models, portable_config(config), log, setup, Path(config["graph"]) if config.get("graph") else None,
+            {"kind": "run"})
+
+
+def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
                   settings: Any = None, progress: bool = True, setup: str = "final") -> tuple[Path, Any]:
-    """Export the run in ``run_dir`` to ``root/<category>/<version>``; returns (bundle, Evaluation).
+    """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
-    data : the data set to evaluate on (default: the run's); graph : the graph.npz the data set was
-    made from (default: the one the run recorded; its sha256 must match the data set's).
-    settings : ``training.evaluate.EvalSettings``.
-    setup : ``final`` (the run's last weights) or ``paper`` (the weights before its finetune stage,
-    the paper's own setup, for the report to compare).
+    source : a run folder of ``training.train``, or a bundle exported without size options (its
+    ONNX files are copied, then evaluated again with today's service code and optionally shrunk;
+    its setup is kept). data : the data set to evaluate on (default: the recorded one); graph : the
+    graph.npz the data set was made from (default: the recorded one, or the bundle's own; its
+    sha256 must match the data set's). settings : ``training.evaluate.EvalSettings``.
+    setup : for a run, ``final`` (its last weights) or ``paper`` (the weights before its finetune
+    stage, the paper's own setup, for the report to compare).
     """
     from training.evaluate import EvalSettings, evaluate_bundle
 
     settings = settings or EvalSettings()
-    models, recorded = load_weights(run_dir, setup)
-    config = portable_config(recorded)
-    run_dir = Path(run_dir)
-    log = json.loads((run_dir / "log.json").read_text())
+    write_models, config, log, setup, recorded_graph, origin = _source(source, setup)
     data_info = config["data"]
-    data_dir = Path(data or recorded["data"]["path"])
+    data_dir = Path(data or data_info["path"])
     category, K = data_info["category"], int(data_info["nodes"])
-    graph_path = Path(graph or recorded.get("graph") or "")
+    graph_path = Path(graph or recorded_graph or "")
     if not graph_path.is_file():
-        raise ExportError(f"{run_dir}: no graph.npz recorded or found ({graph_path}); pass --graph")
+        raise ExportError(f"{source}: no graph.npz recorded or found ({graph_path}); pass --graph")
     if sha256_file(graph_path) != data_info["graph_sha256"]:
         raise ExportError(f"{graph_path} is not the graph the training data was made from (sha256 differs)")
     version = version or default_version()
@@ -202,7 +237,7 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
     try:
-        write_onnx_files(models, staging)
+        write_models(staging)
         shutil.copyfile(graph_path, staging / "graph.npz")
         write_json(staging / "training.json", {"config": config, "log": log})
         options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
@@ -211,7 +246,7 @@ def export_bundle(run_dir: Path, root: Path, *, data: Path | None = None, graph:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
-                                                            options=options, setup=setup))
+                                                            options=options, setup=setup, source=origin))
 
         finish({})
         evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)

@@ -237,7 +237,7 @@ def _training_options(p: argparse.ArgumentParser) -> None:
                         "on in fast and standard)")
     p.add_argument("--finetune-epochs", type=int, default=None,
                    help="epochs of the joint fine-tuning stage after the paper's (beyond the paper; 0: off; "
-                        "standard's default 10)")
+                        "standard's default 4)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 
@@ -269,7 +269,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     t.set_defaults(func=cmd_train)
 
     e = sub.add_parser("export", help="export a trained run as a bundle (evaluated on its test split)")
-    e.add_argument("run", type=Path, help="the run folder of image2mesh train")
+    e.add_argument("run", type=Path, help="the run folder of image2mesh train, or a bundle exported without size "
+                                          "options (evaluated again with today's code, e.g. to --quantize it)")
     e.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
     e.add_argument("--data", type=Path, default=None, help="data set to evaluate on (default: the run's)")
     e.add_argument("--graph", type=Path, default=None, help="graph.npz (default: the one the run recorded)")

@@ -101,6 +101,28 @@ def test_size_options_are_compared_with_the_unchanged_export(tmp_path):
         assert checker.check(bundle) == []
 
 
+def test_an_unchanged_bundle_exports_again_with_size_options(tmp_path):
+    plain = S.tiny_bundle()
+    settings = EvalSettings(n_points=1000, geometry_limit=4)
+    again, evaluation = export_bundle(plain, tmp_path, version="again", settings=settings, progress=False)
+    for name in ("encoder.onnx", "classifier.onnx", "regressor.onnx", "decoder.onnx", "graph.npz"):
+        assert (again / name).read_bytes() == (plain / name).read_bytes()
+    source = evaluation.manifest["training"]["source"]
+    assert source["kind"] == "bundle" and source["version"] == plain.name
+    assert source["manifest_sha256"] == hashlib.sha256((plain / "manifest.json").read_bytes()).hexdigest()
+    before = json.loads((plain / "manifest.json").read_text())
+    assert evaluation.metrics["accuracy"] == before["metrics"]["accuracy"]  # same files, same data
+    assert json.loads((again / "training.json").read_text()) == json.loads((plain / "training.json").read_text())
+
+    small, evaluation = export_bundle(plain, tmp_path, version="small", quantize=True, settings=settings,
+                                      progress=False)
+    assert (small / "regressor.onnx").stat().st_size < 0.35 * (plain / "regressor.onnx").stat().st_size
+    assert evaluation.manifest["size_options"]["reference_metrics"]["accuracy"] == before["metrics"]["accuracy"]
+    with pytest.raises(ExportError, match="size options cannot be exported again"):
+        export_bundle(small, tmp_path, version="twice", quantize=True, progress=False)
+    assert not (tmp_path / S.CATEGORY / "twice").exists()
+
+
 def test_latent_norm_heads_export_with_parity(tmp_path):
     from training.export import export_onnx
     from training.nets import build_classifier
