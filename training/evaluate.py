@@ -397,7 +397,8 @@ def _size_section(manifest: dict[str, Any]) -> list[str]:
     if not opts.get("reference_metrics"):
         return ["No size options: the heads are float32 and the graph as built.", ""]
     ref, changes = opts["reference_metrics"], opts["relative_change"]
-    lines = [f"Heads quantised to dynamic int8 (MatMul/Gemm): {'yes' if opts.get('quantize') else 'no'}; graph arrays "
+    kind = opts.get("quantize_kind", "dynamic int8 (MatMul/Gemm)")  # bundles before int8 weights: dynamic
+    lines = [f"Heads quantised ({kind}): {'yes' if opts.get('quantize') else 'no'}; graph arrays "
              f"in float16: {'yes' if opts.get('graph_float16') else 'no'}. The unchanged export was evaluated on the "
              f"same samples first. **All metrics within {100 * opts['tolerance']:.0f} % of it: "
              f"{'yes' if opts['within_tolerance'] else 'NO'}.**", "",

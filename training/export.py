@@ -18,8 +18,8 @@ staging folder beside the target, evaluated there through onnxruntime (``trainin
 the service's path) so the manifest carries the evaluation's metrics, then renamed into place:
 a bundle folder is either complete or absent, and an existing version is never overwritten.
 
-Size options: ``quantize`` replaces the heads by onnxruntime's dynamic int8 quantisation of
-their MatMul/Gemm weights, per output channel (about a quarter of the size); ``graph_float16`` stores the graph's
+Size options: ``quantize`` stores the heads' Gemm/MatMul weights as int8, one scale per output
+channel, dequantised in the graph (``int8_weights``; about a quarter of the size); ``graph_float16`` stores the graph's
 vertex, correspondence and displacement arrays as float16. With either, the unchanged export is
 evaluated first and ``manifest.size_options`` records both sets of metrics, their relative
 changes and whether all stay within 1 %.
@@ -27,7 +27,6 @@ changes and whether all stay within 1 %.
 from __future__ import annotations
 
 import json
-import logging
 import shutil
 import tempfile
 import time
@@ -85,26 +84,63 @@ def write_onnx_files(models: dict[str, torch.nn.Module], folder: Path) -> list[P
             export_onnx(cae.decoder, latent, folder / "decoder.onnx", "latent", "reconstruction")]
 
 
+#: what ``quantize`` does, as the manifest's ``size_options.quantize_kind`` records it
+QUANTIZE_KIND = "int8 weights per output channel (DequantizeLinear), float32 arithmetic"
+
+
+def int8_weights(model: Any) -> Any:
+    """The ONNX model with every Gemm/MatMul weight initializer stored as int8.
+
+    Each weight W becomes ``DequantizeLinear(W_int8, scale, 0, axis)`` with one symmetric scale
+    per output channel (``max |W| / 127``), so the file is about a quarter of the size while the
+    arithmetic stays float32: only the weights are rounded, not the activations. Standard ONNX
+    (opset 13+), so any runtime reads it. Measured on the car bundle's heads over 512 latents
+    drawn from their own input statistics, against float32: the classifier's argmax agreed on
+    99.0 % (onnxruntime's dynamic int8, which also rounds the activations: 98.4 %); the
+    regressor's dP error was 0.8 % of dP's spread (dynamic: 1.5 %) and alpha's 1.9 % (2.4 %).
+    onnxruntime's weight-only quantiser (``MatMulNBitsQuantizer``) handles MatMul but not the
+    Gemm that torch's Linear exports to, and writes a contrib op that only onnxruntime runs.
+    """
+    import onnx
+    from onnx import helper, numpy_helper
+
+    graph = model.graph
+    inits = {i.name: i for i in graph.initializer}
+    dequantize = []
+    for node in graph.node:
+        if node.op_type not in ("Gemm", "MatMul") or len(node.input) < 2 or node.input[1] not in inits:
+            continue
+        attrs = {a.name: helper.get_attribute_value(a) for a in node.attribute}
+        name = node.input[1]
+        W = numpy_helper.to_array(inits[name]).astype(np.float32)
+        if W.ndim != 2:
+            continue
+        axis = 0 if node.op_type == "Gemm" and attrs.get("transB", 0) else 1  # the output channels
+        scale = np.abs(W).max(axis=1 - axis) / 127.0
+        scale[scale == 0] = 1.0
+        q = np.clip(np.rint(W / np.expand_dims(scale, 1 - axis)), -127, 127).astype(np.int8)
+        graph.initializer.remove(inits.pop(name))
+        graph.initializer.extend([numpy_helper.from_array(q, f"{name}_int8"),
+                                  numpy_helper.from_array(scale.astype(np.float32), f"{name}_scale"),
+                                  numpy_helper.from_array(np.zeros(len(scale), np.int8), f"{name}_zero_point")])
+        dequantize.append(helper.make_node("DequantizeLinear", [f"{name}_int8", f"{name}_scale", f"{name}_zero_point"],
+                                           [name], name=f"{name}_dequantize", axis=axis))
+    nodes = dequantize + list(graph.node)
+    del graph.node[:]
+    graph.node.extend(nodes)
+    onnx.checker.check_model(model)
+    return model
+
+
 def quantize_heads(folder: Path) -> None:
-    """Replace classifier.onnx and regressor.onnx by their dynamic int8 quantisation (MatMul/Gemm).
+    """Replace classifier.onnx and regressor.onnx in ``folder`` by their ``int8_weights`` form."""
+    import onnx
 
-    Weights are quantised per output channel: on 512 latents through the car bundle's classifier
-    that cut the mean absolute logit error from 0.082 (one scale per tensor) to 0.067, and the
-    argmax agreed with float32 on 98.4 % instead of 98.2 %, for 5 kB more."""
-    from onnxruntime.quantization import QuantType, quantize_dynamic
-
-    root = logging.getLogger()
-    level = root.level
-    root.setLevel(logging.ERROR)  # the quantiser logs a line per tensor on the root logger
-    try:
-        for name in ("classifier.onnx", "regressor.onnx"):
-            src = folder / name
-            tmp = folder / f".{name}.int8"
-            quantize_dynamic(str(src), str(tmp), op_types_to_quantize=["MatMul", "Gemm"], per_channel=True,
-                             weight_type=QuantType.QInt8)
-            tmp.replace(src)
-    finally:
-        root.setLevel(level)
+    for name in ("classifier.onnx", "regressor.onnx"):
+        src = folder / name
+        tmp = folder / f".{name}.int8"
+        onnx.save(int8_weights(onnx.load(src)), tmp)
+        tmp.replace(src)
 
 
 def graph_to_float16(src: Path, dst: Path) -> None:
@@ -241,6 +277,8 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
         shutil.copyfile(graph_path, staging / "graph.npz")
         write_json(staging / "training.json", {"config": config, "log": log})
         options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
+        if quantize:
+            options["quantize_kind"] = QUANTIZE_KIND
 
         def finish(metrics: dict[str, Any]) -> None:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}

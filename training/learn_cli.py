@@ -243,7 +243,8 @@ def _training_options(p: argparse.ArgumentParser) -> None:
 
 def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--version", default=None, help="bundle version label (default: UTC date and time)")
-    p.add_argument("--quantize", action="store_true", help="dynamic int8 quantisation of the heads' MatMul/Gemm")
+    p.add_argument("--quantize", action="store_true",
+                   help="store the heads' Gemm/MatMul weights as int8 (one scale per output channel)")
     p.add_argument("--graph-float16", action="store_true", help="store the graph's float arrays as float16")
 
 

@@ -123,6 +123,28 @@ def test_an_unchanged_bundle_exports_again_with_size_options(tmp_path):
     assert not (tmp_path / S.CATEGORY / "twice").exists()
 
 
+def test_int8_weights_round_only_the_weights(tmp_path):
+    import onnx
+
+    from training.export import export_onnx, int8_weights
+    from training.nets import build_regressor
+
+    torch.manual_seed(0)
+    head = build_regressor(K).eval()
+    path = tmp_path / "r.onnx"
+    export_onnx(head, torch.zeros((2, 2048)), path, "latent", "kappa")
+    model = int8_weights(onnx.load(path))
+    weights = [i for i in model.graph.initializer if i.data_type == onnx.TensorProto.INT8 and len(i.dims) == 2]
+    assert len(weights) == 2 and {n.op_type for n in model.graph.node} >= {"DequantizeLinear", "Gemm"}
+    onnx.save(model, tmp_path / "q.onnx")
+    assert (tmp_path / "q.onnx").stat().st_size < 0.3 * path.stat().st_size
+    x = np.random.default_rng(2).normal(size=(16, 2048)).astype(np.float32)
+    want = _session(path).run(["kappa"], {"latent": x})[0]
+    got = _session(tmp_path / "q.onnx").run(["kappa"], {"latent": x})[0]
+    # per-channel rounding of the weights: errors of a few tenths of a percent of the output spread
+    assert 0 < np.abs(got - want).max() < 0.02 * want.std()
+
+
 def test_latent_norm_heads_export_with_parity(tmp_path):
     from training.export import export_onnx
     from training.nets import build_classifier
