@@ -423,6 +423,9 @@ def _options(manifest: dict[str, Any]) -> str:
     if cfg.get("finetune_epochs"):
         parts.append("paper setup (before the joint stage)" if setup == "paper"
                      else f"joint fine-tuning {cfg['finetune_epochs']} epochs")
+    channels = cfg.get("encoder_channels")
+    if channels and list(channels) != [8, 16, 32]:
+        parts.append("encoder " + "/".join(str(c) for c in channels))
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("int8 heads", opts.get("quantize")), ("float16 graph", opts.get("graph_float16")))
               if on]

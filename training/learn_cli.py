@@ -70,6 +70,7 @@ def _train_config(args: argparse.Namespace):
                   regressor_epochs=args.regressor_epochs, cae_batch_size=args.cae_batch_size,
                   head_batch_size=args.head_batch_size, classifier_loss=args.classifier_loss,
                   latent_norm=args.latent_norm, finetune_epochs=args.finetune_epochs,
+                  encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None,
                   threads=args.threads)
 
 
@@ -238,6 +239,9 @@ def _training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--finetune-epochs", type=int, default=None,
                    help="epochs of the joint fine-tuning stage after the paper's (beyond the paper; 0: off; "
                         "standard's default 4)")
+    p.add_argument("--encoder-channels", type=int, nargs=3, default=None, metavar=("C1", "C2", "C3"),
+                   help="widths of the encoder's convolutions (beyond the paper when wider; default the paper's "
+                        "8 16 32; C3 must stay 32, the latent's)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 

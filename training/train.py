@@ -55,6 +55,7 @@ from training.engine import (
     train_joint_epoch,
 )
 from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor, build_regressor_loss
+from training.nets.cae import PAPER_CHANNELS
 
 STAGES = ("cae", "classifier", "regressor", "finetune")
 CONFIG, LOG, CHECKPOINT, WEIGHTS = "config.json", "log.json", "checkpoint.pt", "weights.pt"
@@ -92,11 +93,16 @@ class TrainConfig:
     finetune_learning_rate: float = 3e-4
     finetune_clip: float = 1.0  # the gradients' global norm is clipped to this in the joint stage
     finetune_weights: tuple[float, float, float] = (1.0, 1.0, 10.0)  # reconstruction, classifier, regressor
+    encoder_channels: tuple[int, int, int] = PAPER_CHANNELS  # beyond the paper when wider (nets/cae.py)
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
 
     def __post_init__(self) -> None:  # from JSON or a checkpoint the weights come back as a list
         object.__setattr__(self, "finetune_weights", tuple(float(w) for w in self.finetune_weights))
+        object.__setattr__(self, "encoder_channels", tuple(int(c) for c in self.encoder_channels))
+        if len(self.encoder_channels) != 3 or self.encoder_channels[2] != PAPER_CHANNELS[2]:
+            raise TrainError(f"encoder_channels needs 3 widths ending in {PAPER_CHANNELS[2]} (the latent), "
+                             f"got {self.encoder_channels}")
         if len(self.finetune_weights) != 3:
             raise TrainError(f"finetune_weights needs 3 values (reconstruction, classifier, regressor), "
                              f"got {self.finetune_weights}")
@@ -205,9 +211,10 @@ def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
             "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum())}
 
 
-def build_models(n_nodes: int, latent_norm: bool = False, target_norm: bool = False) -> dict[str, torch.nn.Module]:
+def build_models(n_nodes: int, latent_norm: bool = False, target_norm: bool = False,
+                 encoder_channels: tuple[int, int, int] = PAPER_CHANNELS) -> dict[str, torch.nn.Module]:
     """``{"cae", "classifier", "regressor"}`` freshly initialised (seed torch first)."""
-    return {"cae": build_cae(), "classifier": build_classifier(n_nodes, latent_norm=latent_norm),
+    return {"cae": build_cae(tuple(encoder_channels)), "classifier": build_classifier(n_nodes, latent_norm=latent_norm),
             "regressor": build_regressor(n_nodes, latent_norm=latent_norm, target_norm=target_norm)}
 
 
@@ -221,7 +228,7 @@ class _Run:
     def __init__(self, out: Path, config: TrainConfig, n_nodes: int) -> None:
         self.out, self.config = out, config
         torch.manual_seed(config.seed)
-        self.models = build_models(n_nodes, config.latent_norm, config.target_norm)
+        self.models = build_models(n_nodes, config.latent_norm, config.target_norm, config.encoder_channels)
         self.log: dict[str, Any] = {"stages": {s: {"epochs": [], "seconds": 0.0, "done": False} for s in STAGES}}
         self.optimizer: torch.optim.Optimizer | None = None
         self.paper_models: dict[str, Any] | None = None  # the weights before the finetune stage
@@ -444,7 +451,8 @@ def load_weights(run_dir: Path, setup: str = "final") -> tuple[dict[str, torch.n
         raise TrainError(f"{run_dir}: no {WEIGHTS}; has the run finished? (run image2mesh train again to resume)")
     saved = torch.load(run_dir / WEIGHTS, map_location="cpu", weights_only=True)
     models = build_models(int(saved["n_nodes"]), bool(saved["config"].get("latent_norm", False)),
-                          bool(saved["config"].get("target_norm", False)))
+                          bool(saved["config"].get("target_norm", False)),
+                          tuple(saved["config"].get("encoder_channels", PAPER_CHANNELS)))
     for k, m in models.items():
         m.load_state_dict(saved["models_paper" if setup == "paper" and "models_paper" in saved else "models"][k])
         m.eval()

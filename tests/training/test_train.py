@@ -113,6 +113,17 @@ def test_latent_norm_option_fits_the_training_latents(tmp_path):
     assert not torch.all(std == 1) and torch.equal(std, models["regressor"].norm.std)
 
 
+def test_a_wider_encoder_trains_and_loads_back(tmp_path):
+    T.train(S.tiny_data(), tmp_path, S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1,
+                                                   encoder_channels=[12, 20, 32]), progress=False)
+    models, config = T.load_weights(tmp_path)
+    assert config["train"]["encoder_channels"] == [12, 20, 32]
+    assert models["cae"].encoder.features[0].out_channels == 12
+    assert models["cae"].encoder(torch.zeros((1, 1, 220, 220))).shape == (1, 2048)
+    with pytest.raises(T.TrainError, match="encoder_channels"):
+        T.preset("fast", encoder_channels=(8, 16, 64))
+
+
 def test_the_finetune_stage_trains_everything_and_keeps_the_paper_weights(whole_run):
     log = json.loads((whole_run / "log.json").read_text())
     epochs = log["stages"]["finetune"]["epochs"]

@@ -10,6 +10,12 @@ Decoder: three transposed convolutions, 16 / 8 / 1 kernels of size 3 / 3 / 5, st
 bottom and right, which only their bias and the last input row and column reach). ReLU after the
 first two, Tanh after the last: the output is in [-1, 1], the range of
 ``service.imaging.preprocess.to_network_input``.
+
+``channels`` widens the first two convolutions (an option beyond the paper, default the paper's
+8 / 16 / 32); the third keeps 32 kernels, so the latent stays (32, 8, 8) = 2048 and the decoder
+and the heads are unchanged. The layers are so small that a CPU step is bound by moving the
+220^2 images, not by arithmetic: a training step of 32 images (encoder and decoder) took 216 ms
+at 8 / 16 / 32 and 196 ms at 16 / 32 / 32, one thread, on a busy 2-core machine.
 """
 from __future__ import annotations
 
@@ -19,17 +25,21 @@ from torch import nn
 IMAGE_SIZE = 220
 LATENT_SHAPE = (32, 8, 8)
 LATENT_SIZE = 32 * 8 * 8  # 2048
+PAPER_CHANNELS = (8, 16, 32)
 
 
 class Encoder(nn.Module):
     """image (N, 1, 220, 220) float32 in [-1, 1] -> latent (N, 2048) float32, non-negative."""
 
-    def __init__(self) -> None:
+    def __init__(self, channels: tuple[int, int, int] = PAPER_CHANNELS) -> None:
         super().__init__()
+        c1, c2, c3 = (int(c) for c in channels)
+        if c3 != LATENT_SHAPE[0] or min(c1, c2) < 1:
+            raise ValueError(f"encoder channels must be (c1, c2, {LATENT_SHAPE[0]}) with c1, c2 >= 1, got {channels}")
         self.features = nn.Sequential(
-            nn.Conv2d(1, 8, kernel_size=5, stride=3), nn.ReLU(),
-            nn.Conv2d(8, 16, kernel_size=3, stride=3), nn.ReLU(),
-            nn.Conv2d(16, 32, kernel_size=3, stride=3), nn.ReLU(),
+            nn.Conv2d(1, c1, kernel_size=5, stride=3), nn.ReLU(),
+            nn.Conv2d(c1, c2, kernel_size=3, stride=3), nn.ReLU(),
+            nn.Conv2d(c2, c3, kernel_size=3, stride=3), nn.ReLU(),
         )
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
@@ -54,15 +64,16 @@ class Decoder(nn.Module):
 class ConvAutoencoder(nn.Module):
     """Encoder and decoder; ``forward`` returns the reconstruction (N, 1, 220, 220)."""
 
-    def __init__(self) -> None:
+    def __init__(self, channels: tuple[int, int, int] = PAPER_CHANNELS) -> None:
         super().__init__()
-        self.encoder = Encoder()
+        self.encoder = Encoder(channels)
         self.decoder = Decoder()
 
     def forward(self, image: torch.Tensor) -> torch.Tensor:
         return self.decoder(self.encoder(image))
 
 
-def build_cae() -> ConvAutoencoder:
-    """The paper's autoencoder, PyTorch's default initialisation (seed torch before calling)."""
-    return ConvAutoencoder()
+def build_cae(channels: tuple[int, int, int] = PAPER_CHANNELS) -> ConvAutoencoder:
+    """The paper's autoencoder (``channels``: its encoder's widths), PyTorch's default
+    initialisation (seed torch before calling)."""
+    return ConvAutoencoder(channels)

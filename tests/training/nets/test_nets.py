@@ -25,6 +25,16 @@ def test_encoder_follows_the_papers_sizes():
     assert cae.encoder(torch.zeros((3, 1, 220, 220))).shape == (3, LATENT_SIZE) == (3, 2048)
 
 
+def test_a_wider_encoder_keeps_the_latent_and_the_decoder():
+    cae = build_cae((16, 32, 32))
+    widths = [m.out_channels for m in cae.encoder.features if isinstance(m, torch.nn.Conv2d)]
+    assert widths == [16, 32, 32]
+    assert cae.encoder(torch.zeros((2, 1, 220, 220))).shape == (2, 2048)
+    assert [type(m) for m in cae.decoder.layers] == [type(m) for m in build_cae().decoder.layers]
+    with pytest.raises(ValueError, match="encoder channels"):
+        build_cae((8, 16, 64))
+
+
 def test_decoder_returns_to_220_in_tanh_range():
     cae = build_cae()
     z = torch.rand((2, 2048)) * 5
