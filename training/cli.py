@@ -79,7 +79,7 @@ def cmd_data(args: argparse.Namespace) -> int:
 
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
-                            backgrounds=args.backgrounds)
+                            backgrounds=args.backgrounds, render_scale=args.render_scale)
     from tqdm import tqdm
 
     with tqdm(total=args.count, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
@@ -152,6 +152,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--shard-size", type=int, default=500)
     d.add_argument("--backgrounds", type=float, default=0.0,
                    help="fraction of samples put on random clutter and cut out by GrabCut (default 0)")
+    d.add_argument("--render-scale", type=int, default=1,
+                   help="render at this multiple of the paper's 256 x 192 before preprocessing (default 1)")
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
 

@@ -193,7 +193,8 @@ def cmd_build(args: argparse.Namespace) -> int:
     graph = _graph_step(args, p, out / "graph")
     t0 = time.perf_counter()
     count = args.count or p.data_count
-    manifest = write_dataset(graph, out / "data", DataSettings(count=count, seed=args.seed), workers=args.workers)
+    settings = DataSettings(count=count, seed=args.seed, render_scale=args.render_scale or 1)
+    manifest = write_dataset(graph, out / "data", settings, workers=args.workers)
     print(f"data: {manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
           f"-> {out / 'data'} ({time.perf_counter() - t0:.0f} s)")
     t0 = time.perf_counter()
@@ -303,6 +304,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--meshes", type=Path, default=None, help="folder of meshes (default: the built-in models)")
     b.add_argument("--out", type=Path, default=None, help="work folder (default build/<category>)")
     b.add_argument("--count", type=int, default=None, help="data set size (default: the preset's)")
+    b.add_argument("--render-scale", type=int, default=None,
+                   help="render the data at this multiple of the paper's 256 x 192 (default 1)")
     b.add_argument("--skip-bad", action="store_true", help="skip unusable mesh files with a warning")
     b.add_argument("--restart", action="store_true", help="discard the training checkpoint in OUT/run")
     _training_options(b)

@@ -2,10 +2,11 @@
 
 Each sample: (c, kappa) from ``sampler``; its ground-truth mesh is the service's own
 ``reconstruct(graph, c, kappa).final``; rendered by ``render.MeshRenderer`` (grayscale Lambert,
-white background, 256 x 192 as in the paper) from a random viewpoint of the category's range
-(``VIEW_RANGES``); then ``service.imaging.preprocess.preprocess`` on the rendered image alone,
-exactly what the service does to the same picture sent with ``background=none`` (object pixels
-are at most 204, so the white-level mask equals the renderer's object mask).
+white background, 256 x 192 as in the paper, or ``render_scale`` times that) from a random
+viewpoint of the category's range (``VIEW_RANGES``); then ``service.imaging.preprocess.preprocess``
+on the rendered image alone, exactly what the service does to the same picture sent with
+``background=none`` (object pixels are at most 204, so the white-level mask equals the
+renderer's object mask).
 
 With ``backgrounds > 0``, that fraction of the samples (chosen by their own generator) is put on
 a random cluttered background (``random_background``: a grey gradient, low-frequency noise and a
@@ -68,6 +69,19 @@ class DataSettings:
     shard_size: int = 500
     backgrounds: float = 0.0  # fraction of samples on a random background, cut out by GrabCut
     sampler: sampler.SamplerSettings = field(default_factory=sampler.SamplerSettings)
+    #: the renderer draws (256 s) x (192 s) pixels; 1 is the paper's size. A car seen from the
+    #: front covers about 90 x 70 of the paper's pixels, which ``preprocess`` blows up to 220:
+    #: blocky inputs, unlike a photo, which it shrinks. Beyond the paper when above 1.
+    render_scale: int = 1
+
+    def __post_init__(self) -> None:
+        if int(self.render_scale) != self.render_scale or self.render_scale < 1:
+            raise DatasetError(f"render_scale must be a whole number >= 1, got {self.render_scale}")
+
+    @property
+    def render_size(self) -> tuple[int, int]:
+        """(width, height) of the rendered pictures, before ``preprocess``."""
+        return DEFAULT_WIDTH * int(self.render_scale), DEFAULT_HEIGHT * int(self.render_scale)
 
 
 def sample_view(category: str, rng: np.random.Generator) -> View:
@@ -120,7 +134,8 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     node, kappa, rec = sampler.sample_labelled(graph, prior, settings.sampler, rng, distances)
     view = sample_view(graph.category, rng)
     mesh = trimesh.Trimesh(rec.final, rec.faces, process=False)
-    image, mask = MeshRenderer(mesh, width=DEFAULT_WIDTH, height=DEFAULT_HEIGHT).render(view, return_mask=True)
+    width, height = settings.render_size
+    image, mask = MeshRenderer(mesh, width=width, height=height).render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
         return node, kappa, preprocess(image), view, 0
@@ -167,7 +182,8 @@ def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> 
     return {"format_version": FORMAT_VERSION, "category": category, "nodes": K, "graph_sha256": graph_sha,
             "seed": settings.seed, "count": settings.count, "shard_size": settings.shard_size,
             "backgrounds": settings.backgrounds,
-            "sampler": sampler.describe(settings.sampler)}
+            "sampler": sampler.describe(settings.sampler)} | (
+            {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {})
 
 
 def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,
@@ -234,7 +250,7 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
         "graph_path": str(graph_path),
         "image": {"height": SIZE, "width": SIZE, "dtype": "uint8", "preprocessing": "service.imaging.preprocess"},
         "render": {"renderer": "trimesh+embree ray casting, Lambert headlight, two-sided",
-                   "width": DEFAULT_WIDTH, "height": DEFAULT_HEIGHT, "azimuth": [0.0, 360.0],
+                   "width": settings.render_size[0], "height": settings.render_size[1], "azimuth": [0.0, 360.0],
                    "elevation": list(VIEW_RANGES.get(graph.category, DEFAULT_ELEVATION)),
                    "distance": list(DISTANCE), "fov": FOV},
         "split": {"train": int((split == 0).sum()), "test": int((split == 1).sum()), "rule": "seeded permutation",

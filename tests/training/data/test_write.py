@@ -51,6 +51,20 @@ def test_layout_split_and_manifest(dataset_dir, graph_path):
         assert support <= set(g.neighbors[c].tolist())
 
 
+def test_render_scale_draws_the_same_samples_sharper(graph_path):
+    g = load_graph(graph_path)
+    prior = sampler.fit_displacement_prior(g, SMALL.sampler)
+    sharp = DataSettings(count=24, seed=5, shard_size=10, render_scale=2)
+    assert sharp.render_size == (512, 384)
+    a, b = render_sample(g, prior, SMALL, 3), render_sample(g, prior, sharp, 3)
+    assert a[0] == b[0] and np.array_equal(a[1], b[1]) and a[3] == b[3]  # same draw, same view
+    assert a[2].shape == b[2].shape == (220, 220) and not np.array_equal(a[2], b[2])
+    # same silhouette, finer: the object masks agree on nearly every pixel
+    assert ((a[2] < 255) == (b[2] < 255)).mean() > 0.95
+    with pytest.raises(DatasetError, match="render_scale"):
+        DataSettings(render_scale=0)
+
+
 def test_same_seed_same_set_whatever_the_workers(dataset_dir, graph_path, tmp_path):
     write_dataset(graph_path, tmp_path, SMALL, workers=2)
     a, b = load_dataset(dataset_dir), load_dataset(tmp_path)
