@@ -60,6 +60,7 @@ class EvalSettings:
     workers: int = 1
     batch_size: int = 64
     seed: int = 0
+    calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.blend_gain)
 
 
 def write_json(path: Path, obj: Any) -> Path:
@@ -89,6 +90,7 @@ class OnnxBundle:
             if name not in self.sessions:
                 raise EvaluationError(f"{self.folder}: no {name}.onnx")
         self.graph: CategoryGraph = load_graph(self.folder / "graph.npz")
+        self.blend_gain = float((self.manifest.get("blend") or {}).get("gain", 1.0))  # service.geometry.blend
 
     def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
         """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) of
@@ -140,7 +142,7 @@ def _measure(j: int) -> np.ndarray:
     rng = np.random.default_rng([s.seed, int(g["sample_id"][j])])
     truth = reconstruct(g["gt_graph"], int(g["index"][j]), g["kappa"][j])
     target = M.prepare_target(truth.final, truth.faces, n_points=s.n_points, grid=s.grid, rng=rng)
-    pred = reconstruct(g["graph"], int(g["predicted"][j]), g["kappa_pred"][j])
+    pred = reconstruct(g["graph"], int(g["predicted"][j]), g["kappa_pred"][j], g["gain"])
     out = [M.compare(v, pred.faces, target, rng=rng) for v in (pred.template, pred.ffd, pred.final)]
     return np.array([d for d, _ in out] + [i for _, i in out])
 
@@ -225,7 +227,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
         rng = np.random.default_rng([settings.seed, 0xE7A1])
         chosen = np.sort(rng.choice(n, settings.geometry_limit, replace=False))
     _GEOMETRY.update(settings=settings, sample_id=test.sample_id, index=test.index, kappa=test.kappa.astype(np.float64),
-                     predicted=predicted, kappa_pred=kappa_pred, graph=model.graph,
+                     predicted=predicted, kappa_pred=kappa_pred, graph=model.graph, gain=model.blend_gain,
                      gt_graph=model.graph if graph_path == bundle / "graph.npz" else load_graph(graph_path))
     try:
         measured = _measure_all(chosen, settings.workers, progress)
@@ -236,6 +238,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
     dist[chosen], ious[chosen] = measured[:, :3], measured[:, 3:]
 
     metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
+    metrics["blend_gain"] = model.blend_gain
     if "cae_se" not in out:
         metrics["cae_mse"], metrics["cae_mse_source"] = _cae_from_log(manifest, bundle), "training log"
     samples = {"sample_id": test.sample_id, "index": test.index, "predicted": predicted,
@@ -365,7 +368,7 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     kappa = model.infer(test.images[order])["kappa"]
     fig, axes = plt.subplots(len(order), 5, figsize=(10, 2.1 * len(order)), squeeze=False)
     for r, (j, bad) in enumerate(zip(order, failed, strict=True)):
-        pred = reconstruct(graph, int(s["predicted"][j]), kappa[r])
+        pred = reconstruct(graph, int(s["predicted"][j]), kappa[r], model.blend_gain)
         truth = reconstruct(gt_graph, int(test.index[j]), test.kappa[j])
         view = View(*(float(v) for v in test.view[j]))
         panels = [test.images[j]] + [
@@ -390,6 +393,23 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
+
+
+def _blend_section(manifest: dict[str, Any]) -> list[str]:
+    blend = manifest.get("blend") or {}
+    cal = blend.get("calibration")
+    if not cal:
+        return [f"Blend gain {blend.get('gain', 1.0):g} (`service.geometry.blend`; 1 is the paper's blend), set at "
+                "export, not picked.", ""]
+    head = " | ".join(f"{g:g}" for g in cal["gains"])
+    row = " | ".join(f"**{d:.5f}**" if g == blend["gain"] else f"{d:.5f}" for g, d in zip(cal["gains"], cal["dist3d"],
+                                                                                          strict=True))
+    return ["## Blend gain", "",
+            f"The final mesh blends the neighbours' correspondences with gain g (`service.geometry.blend`: 0 is the "
+            f"FFD alone, 1 the paper's blend). Export picked **g = {blend['gain']:g}**: the lowest mean dist_3D over "
+            f"{cal['samples']} fresh samples drawn like the data set's, outside both of its splits (ids from "
+            f"{cal['first_id']}; index accuracy on them {100 * cal.get('accuracy', float('nan')):.1f} %).", "",
+            f"| g | {head} |", "|---|" + "---|" * len(cal["gains"]), f"| dist_3D | {row} |", ""]
 
 
 def _size_section(manifest: dict[str, Any]) -> list[str]:
@@ -426,6 +446,9 @@ def _options(manifest: dict[str, Any]) -> str:
     channels = cfg.get("encoder_channels")
     if channels and list(channels) != [8, 16, 32]:
         parts.append("encoder " + "/".join(str(c) for c in channels))
+    gain = (manifest.get("blend") or {}).get("gain", 1.0)
+    if gain != 1.0:
+        parts.append(f"blend gain {gain:g}")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("int8 heads", opts.get("quantize")), ("float16 graph", opts.get("graph_float16")))
               if on]
@@ -500,7 +523,7 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               "## Reconstruction against the baselines", "",
               "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
     names = {"template": "template only (node c undeformed)", "template_ffd": "template + FFD (alpha one-hot)",
-             "full": "**full method** (FFD + blend)"}
+             "full": f"**full method** (FFD + blend, gain {m.get('blend_gain', 1.0):g})"}
     for method in METHODS:
         mean = m["baselines"][method] if method != "full" else {"dist3d": m["dist3d"], "iou": m["iou"]}
         med = m["median"][method]
@@ -509,7 +532,7 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     beats = m["full_beats_baselines"]
     lines += ["", f"Full method better than both baselines on dist_3D: **{'yes' if beats['dist3d'] else 'no'}**, "
               f"on IoU: **{'yes' if beats['iou'] else 'no'}**. Index accuracy {100 * m['accuracy']:.2f} %.", "",
-              "## Size options", "", *_size_section(man)]
+              *_blend_section(man), "## Size options", "", *_size_section(man)]
     if compare:
         lines += ["## Options compared", "", "Each bundle's own evaluation (its manifest), on the same test "
                   "split when the notes below say nothing.", "", *compare_section(evaluation, compare)]

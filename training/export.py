@@ -153,7 +153,7 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
-              source: dict[str, Any] | None = None) -> dict[str, Any]:
+              source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -180,6 +180,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
                      "source": source or {"kind": "run"}},
         "software": config.get("software", {}) | software_versions(),
         "size_options": options,
+        "blend": blend or {"gain": 1.0, "calibration": None},
     }
 
 
@@ -243,7 +244,8 @@ def _source(source: Path, setup: str) -> tuple[Any, dict[str, Any], dict[str, An
 
 def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
-                  settings: Any = None, progress: bool = True, setup: str = "final") -> tuple[Path, Any]:
+                  settings: Any = None, progress: bool = True, setup: str = "final",
+                  blend_gain: float | None = None) -> tuple[Path, Any]:
     """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
     source : a run folder of ``training.train``, or a bundle exported without size options (its
@@ -253,10 +255,14 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     sha256 must match the data set's). settings : ``training.evaluate.EvalSettings``.
     setup : for a run, ``final`` (its last weights) or ``paper`` (the weights before its finetune
     stage, the paper's own setup, for the report to compare).
+    blend_gain : the bundle's blend gain (``service.geometry.blend``); None picks it on fresh
+    samples (``training.blend_gain``), 1.0 is the paper's blend.
     """
     from training.evaluate import EvalSettings, evaluate_bundle
 
     settings = settings or EvalSettings()
+    if blend_gain is not None and not 0.0 <= blend_gain <= 1.0:
+        raise ExportError(f"blend gain must be in [0, 1], got {blend_gain}")
     write_models, config, log, setup, recorded_graph, origin = _source(source, setup)
     data_info = config["data"]
     data_dir = Path(data or data_info["path"])
@@ -284,9 +290,17 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
-                                                            options=options, setup=setup, source=origin))
+                                                            options=options, setup=setup, source=origin,
+                                                            blend=blend))
 
+        blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
         finish({})
+        if blend_gain is None:  # picked on fresh samples through the files just written
+            from training.blend_gain import calibrate
+
+            calibration = calibrate(staging, data_dir, graph_path, samples=settings.calibration_samples)
+            blend = {"gain": calibration.pop("gain"), "calibration": calibration}
+            finish({})
         evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
         if quantize or graph_float16:
             reference = evaluation.metrics

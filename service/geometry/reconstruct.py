@@ -29,15 +29,18 @@ class Reconstruction:
     node_weight: float  # normalised a_c
 
 
-def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray) -> Reconstruction:
-    """Reconstruct from node index ``node`` and kappa (96 + K,); raises GraphError on a bad index."""
+def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float = 1.0) -> Reconstruction:
+    """Reconstruct from node index ``node`` and kappa (96 + K,); raises GraphError on a bad index.
+
+    gain : the blend gain of ``service.geometry.blend`` (1: the paper's blend; training targets
+    always use 1, a served bundle its manifest's ``blend.gain``)."""
     if not 0 <= int(node) < graph.n_nodes:
         raise GraphError(f"node index {node} outside 0..{graph.n_nodes - 1}")
     node = int(node)
     dP, alphas = unpack_kappa(kappa, graph.n_nodes)
     n = graph.nodes[node]
     s_ffd = deform(graph.bernstein(node), n.lattice, dP)
-    a_c, weights = blend_weights(alphas, node, graph.neighbors[node])
+    a_c, weights = blend_weights(alphas, node, graph.neighbors[node], gain)
     final = blend(s_ffd, n.vertices, graph.correspondences[node], weights)
     return Reconstruction(node=node, faces=n.faces, template=n.vertices, ffd=s_ffd, final=final,
                           weights=weights, node_weight=a_c)

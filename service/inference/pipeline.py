@@ -92,7 +92,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     kappa = model.regress(latent)[0]
     watch.lap("regressor")
     prediction = Prediction(logits=logits, kappa=kappa)
-    mesh = reconstruct(model.graph, prediction.node, kappa)
+    mesh = reconstruct(model.graph, prediction.node, kappa, model.manifest.blend.gain)
     watch.lap("geometry")
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
                              timings_ms=watch.timings_ms)

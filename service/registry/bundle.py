@@ -81,6 +81,10 @@ class Metrics(_Open):
     baselines: Baselines
 
 
+class BlendSpec(_Open):
+    gain: float = Field(default=1.0, ge=0, le=1)  # service.geometry.blend's blend gain
+
+
 class BundleManifest(_Open):
     """``manifest.json``; fields beyond the contract's are kept as they are."""
 
@@ -94,6 +98,7 @@ class BundleManifest(_Open):
     metrics: Metrics
     training: dict[str, Any]
     software: dict[str, Any]
+    blend: BlendSpec = Field(default_factory=BlendSpec)  # optional: absent means gain 1, the paper's blend
 
     @field_validator("category", "version")
     @classmethod
@@ -246,7 +251,7 @@ def smoke_inference(folder: Path, manifest: BundleManifest) -> list[str]:
             problems.append(f"smoke inference: {name} is not finite")
     if problems:
         return problems
-    mesh = reconstruct(load_graph(folder / GRAPH), int(np.argmax(logits[0])), kappa[0])
+    mesh = reconstruct(load_graph(folder / GRAPH), int(np.argmax(logits[0])), kappa[0], manifest.blend.gain)
     if not np.isfinite(mesh.final).all():
         problems.append("smoke inference: the reconstructed mesh is not finite")
     return problems

@@ -45,6 +45,27 @@ def test_reconstruct_json_with_stages_and_an_explicit_bundle(monkeypatch, tmp_pa
         "template", "ffd", "final"}
 
 
+def test_reconstruct_blends_with_the_manifest_s_gain(monkeypatch, tmp_path, models_dir, bundle_cache):
+    import shutil
+
+    import numpy as np
+
+    env(monkeypatch, tmp_path, models_dir)
+    meshes = {}
+    for gain in (1.0, 0.0):
+        folder = tmp_path / f"gain{gain:g}"
+        shutil.copytree(bundle_cache("chair", "1"), folder)
+        manifest = json.loads((folder / "manifest.json").read_text())
+        (folder / "manifest.json").write_text(json.dumps(manifest | {"blend": {"gain": gain}}))
+        out = tmp_path / f"{gain:g}.json"
+        assert main(["reconstruct", str(image(tmp_path)), "--category", "chair", "--format", "json", "--stages",
+                     "--background", "none", "-o", str(out), "--bundle", str(folder)]) == 0
+        meshes[gain] = json.loads(out.read_text())
+    final, ffd = (np.array(meshes[0.0]["stages"][k]["vertices"]) for k in ("final", "ffd"))
+    np.testing.assert_allclose(final, ffd, atol=1e-6)  # gain 0: the FFD alone
+    assert not np.allclose(np.array(meshes[1.0]["stages"]["final"]["vertices"]), ffd, atol=1e-6)
+
+
 def test_reconstruct_uses_the_registry_s_active_version(monkeypatch, tmp_path, models_dir, bundle_cache):
     env(monkeypatch, tmp_path, models_dir)
     registry, engine = open_registry(make_settings(tmp_path, models_dir))

@@ -129,3 +129,23 @@ def test_bad_node_index_is_refused():
 
     with pytest.raises(GraphError):
         reconstruct(g, g.n_nodes, np.zeros(96 + g.n_nodes))
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 4), st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+def test_the_blend_gain_moves_linearly_from_the_ffd_to_the_full_blend(node, gain, seed):
+    g = random_graph()
+    rng = np.random.default_rng(seed)
+    alphas = rng.uniform(0, 1, g.n_nodes)
+    kappa = blend.pack_kappa(rng.uniform(-0.1, 0.1, (32, 3)), alphas)
+    full = reconstruct(g, node, kappa)
+    part = reconstruct(g, node, kappa, gain)
+    np.testing.assert_allclose(part.final, full.ffd + gain * (full.final - full.ffd), atol=1e-12)
+    assert np.isclose(part.node_weight + part.weights.sum(), 1.0) and np.all(part.weights >= 0)
+    np.testing.assert_allclose(reconstruct(g, node, kappa, 0.0).final, full.ffd, atol=1e-12)
+
+
+def test_a_blend_gain_outside_0_1_is_refused():
+    g = random_graph()
+    with pytest.raises(ValueError, match="gain"):
+        reconstruct(g, 0, np.zeros(96 + g.n_nodes), 1.5)

@@ -66,6 +66,7 @@ def test_no_manifest_or_not_json(bundle):
     ("metrics", {"accuracy": 0.5}, "metrics.precision"),
     ("files", {}, "files"),
     ("created_at", "yesterday", "created_at"),
+    ("blend", {"gain": 1.5}, "blend.gain"),
 ])
 def test_manifest_fields_are_checked(bundle, field, value, says):
     edit_manifest(bundle, **{field: value})
