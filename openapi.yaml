@@ -957,6 +957,11 @@ components:
           type: array
           title: Alphas
           description: alpha over all K nodes (kappa[96:])
+        blend_gain:
+          type: number
+          title: Blend Gain
+          description: 'the bundle''s blend gain in [0, 1] (1: the paper''s blend)'
+          default: 1.0
         background:
           type: string
           title: Background

@@ -128,6 +128,7 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
         "template_confidence": p.confidence,
         "ffd_displacements": np.round(p.kappa[:96].astype(np.float64).reshape(32, 3), 7).tolist(),
         "alphas": np.round(p.kappa[96:].astype(np.float64), 7).tolist(),
+        "blend_gain": result.model.manifest.blend.gain,
         "background": result.background,
         "timings_ms": {},
         "mesh": _mesh_json(m.final, m.faces),

@@ -39,7 +39,7 @@ def test_obj_and_json_are_the_same_mesh_as_glb(client, png):
     for body, fmt in ((glb.content, "glb"), (obj.content, "obj")):
         m = trimesh.load(io.BytesIO(body), file_type=fmt, force="mesh", process=False)
         np.testing.assert_allclose(m.vertices, doc["mesh"]["vertices"], atol=1e-5)
-    assert 0 < doc["template_confidence"] <= 1 and len(doc["alphas"]) == 3
+    assert 0 < doc["template_confidence"] <= 1 and len(doc["alphas"]) == 3 and doc["blend_gain"] == 1.0
     assert np.asarray(doc["ffd_displacements"]).shape == (32, 3) and "stages" not in doc
 
 
