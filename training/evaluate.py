@@ -418,7 +418,8 @@ def _size_section(manifest: dict[str, Any]) -> list[str]:
         return ["No size options: the heads are float32 and the graph as built.", ""]
     ref, changes = opts["reference_metrics"], opts["relative_change"]
     kind = opts.get("quantize_kind", "dynamic int8 (MatMul/Gemm)")  # bundles before int8 weights: dynamic
-    lines = [f"Heads quantised ({kind}): {'yes' if opts.get('quantize') else 'no'}; graph arrays "
+    heads = f"Heads quantised ({kind}): yes" if opts.get("quantize") else "Heads quantised: no"
+    lines = [f"{heads}; graph arrays "
              f"in float16: {'yes' if opts.get('graph_float16') else 'no'}. The unchanged export was evaluated on the "
              f"same samples first. **All metrics within {100 * opts['tolerance']:.0f} % of it: "
              f"{'yes' if opts['within_tolerance'] else 'NO'}.**", "",
