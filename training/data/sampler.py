@@ -127,7 +127,9 @@ class NodeDistances:
     both sides a car node was 0.031 from itself and 0.033 from its nearest other node.
     """
 
-    def __init__(self, graph: CategoryGraph, points: int = 500, dense: int = 10000, seed: int = 0) -> None:
+    def __init__(self, graph: CategoryGraph, *, points: int = 500, dense: int = 10000, seed: int = 0) -> None:
+        if points < 1 or dense < 1:
+            raise ValueError(f"NodeDistances needs points and dense >= 1, got {points} and {dense}")
         rng = np.random.default_rng([seed, 0xD157])
         self.points, self.dense, self.n_nodes = points, dense, graph.n_nodes
         self.queries = np.concatenate([sample_points(n.vertices, n.faces, points, rng) for n in graph.nodes])

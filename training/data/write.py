@@ -110,7 +110,7 @@ def node_distances(graph: CategoryGraph, settings: DataSettings) -> sampler.Node
     """The graph's node distances for nearest-node labels (None when they are off)."""
     if not settings.sampler.nearest_labels:
         return None
-    return sampler.NodeDistances(graph, settings.sampler.label_points, settings.seed)
+    return sampler.NodeDistances(graph, points=settings.sampler.label_points, seed=settings.seed)
 
 
 def test_split(count: int, seed: int) -> np.ndarray:

@@ -51,6 +51,27 @@ def test_layout_split_and_manifest(dataset_dir, graph_path):
         assert support <= set(g.neighbors[c].tolist())
 
 
+def test_the_writer_s_labels_are_nearest_to_their_node(graph_path):
+    # the writer's own NodeDistances, as its workers build it: finite distances, and every
+    # written sample nearer to its label than to any other node by the margin
+    g = load_graph(graph_path)
+    distances = node_distances(g, SMALL)
+    assert distances.dense > 1 and distances.points == SMALL.sampler.label_points
+    prior = sampler.fit_displacement_prior(g, SMALL.sampler, seed=SMALL.seed)
+    rng = np.random.default_rng(0)
+    for sample_id in range(6):
+        node, kappa, *_ = render_sample(g, prior, SMALL, sample_id, distances)
+        rec = reconstruct(g, node, kappa)
+        d = sampler.NodeDistances(g, seed=7)(rec.final, rec.faces, rng)  # an independent measurement
+        assert np.all(np.isfinite(d))
+        assert d[node] < np.delete(d, node).min()
+    strict = DataSettings(count=24, seed=5, shard_size=10,
+                          sampler=sampler.SamplerSettings(label_margin=0.5))
+    drawn = [render_sample(g, prior, strict, i, node_distances(g, strict))[1] for i in range(6)]
+    loose = [render_sample(g, prior, SMALL, i, distances)[1] for i in range(6)]
+    assert any(not np.array_equal(a, b) for a, b in zip(drawn, loose, strict=True)), "the margin changed nothing"
+
+
 def test_render_scale_draws_the_same_samples_sharper(graph_path):
     g = load_graph(graph_path)
     prior = sampler.fit_displacement_prior(g, SMALL.sampler)
