@@ -14,7 +14,6 @@ nor on images the networks have seen. They go through the service's path: ONNX f
 from __future__ import annotations
 
 import json
-from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -24,7 +23,8 @@ from service.geometry.graph import load_graph
 from service.geometry.reconstruct import reconstruct
 from training import metrics as M
 from training.data import sampler
-from training.data.write import DataSettings, node_distances, render_sample
+from training.data.write import node_distances, render_sample, settings_from_manifest
+from training.evaluate import OnnxBundle
 
 #: the gains compared (0: the FFD alone, 1: the paper's blend)
 GAINS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -34,23 +34,13 @@ SAMPLES = 100
 N_POINTS = 5000
 
 
-def data_settings(manifest: dict[str, Any]) -> DataSettings:
-    """The ``DataSettings`` a data set was written with, from its manifest."""
-    raw = dict(manifest.get("settings", {}))
-    known = {f.name for f in fields(sampler.SamplerSettings)}
-    raw["sampler"] = sampler.SamplerSettings(**{k: v for k, v in raw.get("sampler", {}).items() if k in known})
-    return DataSettings(**{k: v for k, v in raw.items() if k in {f.name for f in fields(DataSettings)}})
-
-
 def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SAMPLES,
               gains: tuple[float, ...] = GAINS) -> dict[str, Any]:
     """``{"gain", "gains", "dist3d", "samples", "first_id"}``: the gain with the lowest mean dist_3D
     over ``samples`` fresh draws (ties: the larger gain, nearer the paper), and each gain's mean."""
-    from training.evaluate import OnnxBundle
-
     model = OnnxBundle(bundle)
     manifest = json.loads((Path(data_dir) / "manifest.json").read_text())
-    settings = data_settings(manifest)
+    settings = settings_from_manifest(manifest)
     graph = load_graph(gt_graph)
     prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
     distances = node_distances(graph, settings)
@@ -62,8 +52,7 @@ def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SA
     for r, (node, kappa, *_rest) in enumerate(drawn):
         rng = np.random.default_rng([int(ids[r]), 0xB1E])
         truth = reconstruct(graph, int(node), kappa)
-        target = M.Target(truth.final, truth.faces, M.sample_surface(truth.final, truth.faces, N_POINTS, rng),
-                          np.zeros((0, 0, 0), bool))
+        target = M.prepare_target(truth.final, truth.faces, n_points=N_POINTS, rng=rng, solid=False)
         for k, g in enumerate(gains):
             pred = reconstruct(model.graph, int(predicted[r]), out["kappa"][r].astype(np.float64), g)
             dist[r, k] = M.dist3d(pred.final, pred.faces, target, rng=np.random.default_rng([int(ids[r]), k]))

@@ -19,10 +19,10 @@ the service's path) so the manifest carries the evaluation's metrics, then renam
 a bundle folder is either complete or absent, and an existing version is never overwritten.
 
 Size options: ``quantize`` stores the heads' Gemm/MatMul weights as int8, one scale per output
-channel, dequantised in the graph (``int8_weights``; about a quarter of the size); ``graph_float16`` stores the graph's
-vertex, correspondence and displacement arrays as float16. With either, the unchanged export is
-evaluated first and ``manifest.size_options`` records both sets of metrics, their relative
-changes and whether all stay within 1 %.
+channel, dequantised in the graph (``int8_weights``; about a quarter of the size);
+``graph_float16`` stores the graph's vertex, correspondence and displacement arrays as float16.
+With either, the unchanged export is evaluated first and ``manifest.size_options`` records both
+sets of metrics, their relative changes and whether all stay within 1 %.
 """
 from __future__ import annotations
 
@@ -31,9 +31,10 @@ import shutil
 import tempfile
 import time
 import warnings
+from collections.abc import Callable
 from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import torch
@@ -207,10 +208,19 @@ def portable_config(config: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-def _source(source: Path, setup: str) -> tuple[Any, dict[str, Any], dict[str, Any], str, Path | None, dict[str, Any]]:
-    """What a bundle is made from: a run folder (its weights) or an unchanged earlier bundle (its
-    ONNX files). Returns (write the ONNX files into a folder, config, log, setup, recorded graph,
-    the manifest's ``training.source``)."""
+class _Source(NamedTuple):
+    """What a bundle is made from (``_source``)."""
+
+    write: Callable[[Path], Any]  # writes the four ONNX files into a folder
+    config: dict[str, Any]
+    log: dict[str, Any]
+    setup: str
+    graph: Path | None  # the recorded graph.npz
+    origin: dict[str, Any]  # the manifest's training.source
+
+
+def _source(source: Path, setup: str) -> _Source:
+    """A run folder (its weights) or an unchanged earlier bundle (its ONNX files)."""
     source = Path(source)
     manifest_path = source / "manifest.json"
     if manifest_path.is_file() and not (source / "weights.pt").exists():
@@ -224,22 +234,18 @@ def _source(source: Path, setup: str) -> tuple[Any, dict[str, Any], dict[str, An
             raise ExportError(f"{source}: not a complete bundle, missing {', '.join(missing)}")
         recorded = json.loads((source / "training.json").read_text())
 
-        def write(folder: Path) -> None:
+        def copy(folder: Path) -> None:
             for name in ONNX_FILES:
                 shutil.copyfile(source / name, folder / name)
 
         origin = {"kind": "bundle", "category": manifest.get("category"), "version": manifest.get("version"),
                   "manifest_sha256": sha256_file(manifest_path)}
-        return (write, portable_config(recorded["config"]), recorded["log"],
-                manifest.get("training", {}).get("setup", "final"), source / "graph.npz", origin)
+        return _Source(copy, portable_config(recorded["config"]), recorded["log"],
+                       manifest.get("training", {}).get("setup", "final"), source / "graph.npz", origin)
     models, config = load_weights(source, setup)
-
-    def write_models(folder: Path) -> None:
-        write_onnx_files(models, folder)
-
-    log = json.loads((source / "log.json").read_text())
-    return (write_models, portable_config(config), log, setup, Path(config["graph"]) if config.get("graph") else None,
-            {"kind": "run"})
+    return _Source(lambda folder: write_onnx_files(models, folder), portable_config(config),
+                   json.loads((source / "log.json").read_text()), setup,
+                   Path(config["graph"]) if config.get("graph") else None, {"kind": "run"})
 
 
 def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
@@ -263,11 +269,12 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     settings = settings or EvalSettings()
     if blend_gain is not None and not 0.0 <= blend_gain <= 1.0:
         raise ExportError(f"blend gain must be in [0, 1], got {blend_gain}")
-    write_models, config, log, setup, recorded_graph, origin = _source(source, setup)
+    src = _source(source, setup)
+    config, log, setup = src.config, src.log, src.setup
     data_info = config["data"]
     data_dir = Path(data or data_info["path"])
     category, K = data_info["category"], int(data_info["nodes"])
-    graph_path = Path(graph or recorded_graph or "")
+    graph_path = Path(graph or src.graph or "")
     if not graph_path.is_file():
         raise ExportError(f"{source}: no graph.npz recorded or found ({graph_path}); pass --graph")
     if sha256_file(graph_path) != data_info["graph_sha256"]:
@@ -279,21 +286,21 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     target.parent.mkdir(parents=True, exist_ok=True)
     staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
     try:
-        write_models(staging)
+        src.write(staging)
         shutil.copyfile(graph_path, staging / "graph.npz")
         write_json(staging / "training.json", {"config": config, "log": log})
         options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
         if quantize:
             options["quantize_kind"] = QUANTIZE_KIND
+        blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
 
         def finish(metrics: dict[str, Any]) -> None:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
-                                                            options=options, setup=setup, source=origin,
+                                                            options=options, setup=setup, source=src.origin,
                                                             blend=blend))
 
-        blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
         finish({})
         if blend_gain is None:  # picked on fresh samples through the files just written
             from training.blend_gain import calibrate

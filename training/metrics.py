@@ -94,9 +94,12 @@ class Target:
 
 
 def prepare_target(vertices: np.ndarray, faces: np.ndarray, *, n_points: int = N_POINTS, grid: int = GRID,
-                   rng: np.random.Generator | None = None) -> Target:
+                   rng: np.random.Generator | None = None, solid: bool = True) -> Target:
+    """The ground truth prepared for ``compare`` (``solid=False``: for ``dist3d`` alone, without
+    the occupancy grid, whose voxelisation is the costly part)."""
     v, f = _as_mesh(vertices, faces)
-    return Target(v, f, sample_surface(v, f, n_points, rng), occupancy(v, f, grid))
+    grid_cells = occupancy(v, f, grid) if solid else np.zeros((0, 0, 0), bool)
+    return Target(v, f, sample_surface(v, f, n_points, rng), grid_cells)
 
 
 def dist3d(pred_vertices: np.ndarray, pred_faces: np.ndarray, target: Target, *,
@@ -112,8 +115,7 @@ def mesh_dist3d(pred_vertices: np.ndarray, pred_faces: np.ndarray, gt_vertices: 
                 *, n_points: int = N_POINTS, seed: int = 0) -> float:
     """``dist3d`` of two meshes given as arrays (see the module docstring)."""
     rng = np.random.default_rng(seed)
-    target = Target(*_as_mesh(gt_vertices, gt_faces), sample_surface(gt_vertices, gt_faces, n_points, rng),
-                    np.zeros((0, 0, 0), bool))
+    target = prepare_target(gt_vertices, gt_faces, n_points=n_points, rng=rng, solid=False)
     return dist3d(pred_vertices, pred_faces, target, rng=rng)
 
 

@@ -8,16 +8,16 @@ pytest.importorskip("onnxruntime")
 
 import learning_support as S  # noqa: E402
 
-from training.blend_gain import FIRST_ID, GAINS, calibrate, data_settings  # noqa: E402
+from training.blend_gain import FIRST_ID, GAINS, calibrate  # noqa: E402
 from training.data.dataset import load_dataset  # noqa: E402
-from training.data.write import DataSettings  # noqa: E402
+from training.data.write import DataSettings, settings_from_manifest  # noqa: E402
 from training.evaluate import EvalSettings  # noqa: E402
 from training.export import ExportError, export_bundle  # noqa: E402
 
 
 def test_data_settings_come_back_from_the_manifest():
     manifest = json.loads((S.tiny_data() / "manifest.json").read_text())
-    settings = data_settings(manifest)
+    settings = settings_from_manifest(manifest)
     assert isinstance(settings, DataSettings) and settings.count == manifest["count"]
     assert settings.sampler.label_margin == manifest["settings"]["sampler"]["label_margin"]
 

@@ -27,7 +27,7 @@ import os
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 from pathlib import Path
 
 import numpy as np
@@ -82,6 +82,15 @@ class DataSettings:
     def render_size(self) -> tuple[int, int]:
         """(width, height) of the rendered pictures, before ``preprocess``."""
         return DEFAULT_WIDTH * int(self.render_scale), DEFAULT_HEIGHT * int(self.render_scale)
+
+
+def settings_from_manifest(manifest: dict) -> DataSettings:
+    """The ``DataSettings`` a data set was written with, from its manifest's ``settings``
+    (fields this version does not know are dropped, missing ones take their defaults)."""
+    raw = dict(manifest.get("settings", {}))
+    known = {f.name for f in fields(sampler.SamplerSettings)}
+    raw["sampler"] = sampler.SamplerSettings(**{k: v for k, v in raw.get("sampler", {}).items() if k in known})
+    return DataSettings(**{k: v for k, v in raw.items() if k in {f.name for f in fields(DataSettings)}})
 
 
 def sample_view(category: str, rng: np.random.Generator) -> View:
