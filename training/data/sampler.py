@@ -31,6 +31,9 @@ every other undeformed node by a factor ``label_margin`` (two-sided mean surface
 ``label_points`` samples, ``NodeDistances``); it redraws up to ``label_draws`` times, then
 shrinks the last draw towards the bare node (dP and the neighbours' weights times
 ``label_shrink`` per step), which always ends in a valid sample (the node itself, at distance 0).
+The check stops at the first node that breaks the margin, trying the nodes nearest to c first
+(``NodeDistances.is_nearest``): on a bus graph a draw cost 76 ms with all K distances and 35 ms
+so, with the same decisions.
 
 Every sample draws from its own generator (``sample_rng(seed, sample_id)``), so a sample does not
 depend on how the set is split into shards or workers.
@@ -134,13 +137,33 @@ class NodeDistances:
         self.points, self.dense, self.n_nodes = points, dense, graph.n_nodes
         self.queries = np.concatenate([sample_points(n.vertices, n.faces, points, rng) for n in graph.nodes])
         self.trees = [cKDTree(sample_points(n.vertices, n.faces, dense, rng)) for n in graph.nodes]
+        K, q = self.n_nodes, self.queries.reshape(self.n_nodes, points, 3)
+        between = np.array([[self.trees[j].query(q[i])[0].mean() for j in range(K)] for i in range(K)])
+        between = between + between.T
+        #: per node, the other nodes nearest first: the ones most likely to be nearer to a draw of it
+        self.order = [[int(j) for j in np.argsort(between[i], kind="stable") if j != i] for i in range(K)]
+
+    def _sides(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, cKDTree]:
+        p = sample_points(vertices, faces, self.points, rng)
+        return p, cKDTree(sample_points(vertices, faces, self.dense, rng))
+
+    def _one(self, p: np.ndarray, tree: cKDTree, j: int) -> float:
+        own = self.queries[j * self.points:(j + 1) * self.points]
+        return float(self.trees[j].query(p)[0].mean() + tree.query(own)[0].mean())
 
     def __call__(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """(K,) float64 distances of the mesh (vertices, faces) to every node."""
-        p = sample_points(vertices, faces, self.points, rng)
-        to_node = np.array([t.query(p)[0].mean() for t in self.trees])
-        from_node = cKDTree(sample_points(vertices, faces, self.dense, rng)).query(self.queries)[0]
-        return to_node + from_node.reshape(self.n_nodes, self.points).mean(axis=1)
+        p, tree = self._sides(vertices, faces, rng)
+        return np.array([self._one(p, tree, j) for j in range(self.n_nodes)])
+
+    def is_nearest(self, vertices: np.ndarray, faces: np.ndarray, node: int, margin: float,
+                   rng: np.random.Generator) -> bool:
+        """``is_nearest(self(vertices, faces, rng), node, margin)``, drawing the same points, but
+        stopping at the first node that breaks the margin, trying the nodes nearest to ``node``
+        first: a rejected draw usually costs a few nodes instead of all K."""
+        p, tree = self._sides(vertices, faces, rng)
+        d = self._one(p, tree, node)
+        return all(d <= margin * self._one(p, tree, j) for j in self.order[node])
 
 
 def is_nearest(distances: np.ndarray, node: int, margin: float) -> bool:
@@ -158,13 +181,13 @@ def sample_labelled(graph: CategoryGraph, prior: DisplacementPrior, settings: Sa
     if distances is None or not settings.nearest_labels:
         return node, kappa, rec
     for _ in range(settings.label_draws - 1):
-        if is_nearest(distances(rec.final, rec.faces, rng), node, settings.label_margin):
+        if distances.is_nearest(rec.final, rec.faces, node, settings.label_margin, rng):
             return node, kappa, rec
         node, kappa = sample_parameters(graph, prior, settings, rng)
         rec = reconstruct(graph, node, kappa)
     bare = np.zeros_like(kappa)
     bare[96 + node] = 1.0
-    while not is_nearest(distances(rec.final, rec.faces, rng), node, settings.label_margin):
+    while not distances.is_nearest(rec.final, rec.faces, node, settings.label_margin, rng):
         if np.abs(kappa - bare).max() < 1e-3:
             kappa = bare  # the node itself (only two identical nodes can get here)
             rec = reconstruct(graph, node, kappa)

@@ -51,6 +51,25 @@ def test_labelled_samples_are_nearest_to_their_node(graph, distances):
     assert raw_wrong > 0  # the check had something to do
 
 
+def test_the_early_exit_decides_as_the_full_distances_do(graph, distances):
+    # the same points drawn, the same decision, the generator left in the same state; WILD
+    # draws and two margins give both answers
+    prior = sampler.fit_displacement_prior(graph, WILD)
+    answers = set()
+    for sid in range(30):
+        node, kappa = sampler.sample_parameters(graph, prior, WILD, sampler.sample_rng(4, sid))
+        rec = reconstruct(graph, node, kappa)
+        for margin in (0.9, 1.0):
+            a, b = np.random.default_rng(sid), np.random.default_rng(sid)
+            full = sampler.is_nearest(distances(rec.final, rec.faces, a), node, margin)
+            assert distances.is_nearest(rec.final, rec.faces, node, margin, b) == full
+            assert a.random() == b.random()
+            answers.add(full)
+    assert answers == {True, False}
+    for i, order in enumerate(distances.order):  # every other node, once
+        assert sorted(order) == [j for j in range(graph.n_nodes) if j != i]
+
+
 def test_without_nearest_labels_the_first_draw_is_kept(graph, distances):
     off = replace(WILD, nearest_labels=False)
     prior = sampler.fit_displacement_prior(graph, off)
