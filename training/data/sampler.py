@@ -28,7 +28,9 @@ that differ in proportions, which is exactly what FFD changes, so even with the 
 22 % of the raw draws end up nearer to another node than to their own c: a label the picture
 contradicts. ``sample_labelled`` therefore keeps a draw only if its mesh is nearer to c than to
 every other undeformed node by a factor ``label_margin`` (two-sided mean surface distance of
-``label_points`` samples, ``NodeDistances``); it redraws up to ``label_draws`` times, then
+``label_points`` samples, ``NodeDistances``); it redraws dP and alpha around the same c (c stays
+uniform: redrawing c as well left car labels 77 to 316 samples a node out of 6,000) up to
+``label_draws`` times, then
 shrinks the last draw towards the bare node (dP and the neighbours' weights times
 ``label_shrink`` per step), which always ends in a valid sample (the node itself, at distance 0).
 The check stops at the first node that breaks the margin, trying the nodes nearest to c first
@@ -116,8 +118,14 @@ def sample_parameters(graph: CategoryGraph, prior: DisplacementPrior, settings: 
                       rng: np.random.Generator) -> tuple[int, np.ndarray]:
     """One sample's (node c, kappa (96 + K,) float64)."""
     node = int(rng.integers(graph.n_nodes))
+    return node, sample_kappa(graph, prior, settings, node, rng)
+
+
+def sample_kappa(graph: CategoryGraph, prior: DisplacementPrior, settings: SamplerSettings, node: int,
+                 rng: np.random.Generator) -> np.ndarray:
+    """kappa (96 + K,) float64 of one draw around ``node``: its dP and its blend weights."""
     dP = prior.sample(rng, settings.dp_scale)
-    return node, pack_kappa(dP, sample_alphas(graph, node, rng, settings))
+    return pack_kappa(dP, sample_alphas(graph, node, rng, settings))
 
 
 class NodeDistances:
@@ -183,7 +191,7 @@ def sample_labelled(graph: CategoryGraph, prior: DisplacementPrior, settings: Sa
     for _ in range(settings.label_draws - 1):
         if distances.is_nearest(rec.final, rec.faces, node, settings.label_margin, rng):
             return node, kappa, rec
-        node, kappa = sample_parameters(graph, prior, settings, rng)
+        kappa = sample_kappa(graph, prior, settings, node, rng)  # the same node: c stays uniform
         rec = reconstruct(graph, node, kappa)
     bare = np.zeros_like(kappa)
     bare[96 + node] = 1.0

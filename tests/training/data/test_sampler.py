@@ -43,7 +43,9 @@ def test_labelled_samples_are_nearest_to_their_node(graph, distances):
         node, kappa = sampler.sample_parameters(graph, prior, WILD, sampler.sample_rng(1, sid))
         rec = reconstruct(graph, node, kappa)
         raw_wrong += not sampler.is_nearest(distances(rec.final, rec.faces, np.random.default_rng(sid)), node, 1.0)
+        first = node
         node, kappa, rec = sampler.sample_labelled(graph, prior, WILD, sampler.sample_rng(1, sid), distances)
+        assert node == first  # redraws keep c, so labels stay uniform over the nodes
         np.testing.assert_allclose(rec.final, reconstruct(graph, node, kappa).final)
         assert kappa[96:].sum() == pytest.approx(1.0) and kappa[96 + node] > 0
         # checked again on other surface samples, without the margin
