@@ -75,11 +75,13 @@ def cmd_graph(args: argparse.Namespace) -> int:
 
 
 def cmd_data(args: argparse.Namespace) -> int:
+    from training.data.sampler import SamplerSettings
     from training.data.write import DataSettings, write_dataset
 
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
-                            backgrounds=args.backgrounds, render_scale=args.render_scale)
+                            backgrounds=args.backgrounds, render_scale=args.render_scale,
+                            sampler=SamplerSettings(label_margin=args.label_margin))
     from tqdm import tqdm
 
     with tqdm(total=args.count, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
@@ -91,6 +93,18 @@ def cmd_data(args: argparse.Namespace) -> int:
     print(f"{manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
           f"in {len(manifest['shards'])} shards written to {args.out} in {manifest['seconds']} s")
     return 0
+
+
+#: the sampler's default, named here so that --help does not import the sampler (a test checks it)
+LABEL_MARGIN = 0.75
+LABEL_MARGIN_HELP = ("keep a draw only if its mesh is nearer to its node than M times the distance to any other node "
+                     "(default %(default)s; 1: nearest only)")
+
+
+def _label_margin(text: str) -> float:
+    from training.data.write import label_margin
+
+    return label_margin(text)
 
 
 def _axis(text: str) -> str:
@@ -154,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
                    help="fraction of samples put on random clutter and cut out by GrabCut (default 0)")
     d.add_argument("--render-scale", type=int, default=1,
                    help="render at this multiple of the paper's 256 x 192 before preprocessing (default 1)")
+    d.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
 

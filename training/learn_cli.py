@@ -182,6 +182,7 @@ def _graph_step(args: argparse.Namespace, p: BuildPreset, folder: Path) -> Path:
 
 
 def cmd_build(args: argparse.Namespace) -> int:
+    from training.data.sampler import SamplerSettings
     from training.data.write import DataSettings, write_dataset
     from training.shapes import CATEGORIES
     from training.train import train
@@ -195,7 +196,8 @@ def cmd_build(args: argparse.Namespace) -> int:
     graph = _graph_step(args, p, out / "graph")
     t0 = time.perf_counter()
     count = args.count or p.data_count
-    settings = DataSettings(count=count, seed=args.seed, render_scale=args.render_scale or 1)
+    settings = DataSettings(count=count, seed=args.seed, render_scale=args.render_scale or 1,
+                            sampler=SamplerSettings(label_margin=args.label_margin))
     manifest = write_dataset(graph, out / "data", settings, workers=args.workers)
     print(f"data: {manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
           f"-> {out / 'data'} ({time.perf_counter() - t0:.0f} s)")
@@ -267,6 +269,7 @@ def _eval_options(p: argparse.ArgumentParser) -> None:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Add train, export, evaluate and build to the ``image2mesh`` sub-commands."""
+    from training.cli import LABEL_MARGIN, LABEL_MARGIN_HELP, _label_margin
     from training.shapes import CATEGORIES
 
     t = sub.add_parser("train", help="train the autoencoder and both heads on a data set")
@@ -310,6 +313,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--count", type=int, default=None, help="data set size (default: the preset's)")
     b.add_argument("--render-scale", type=int, default=None,
                    help="render the data at this multiple of the paper's 256 x 192 (default 1)")
+    b.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)
     b.add_argument("--skip-bad", action="store_true", help="skip unusable mesh files with a warning")
     b.add_argument("--restart", action="store_true", help="discard the training checkpoint in OUT/run")
     _training_options(b)

@@ -169,3 +169,22 @@ def test_random_backgrounds_are_cut_out_by_grabcut(graph_path, tmp_path):
         fa, fb = a < 250, b < 250
         ious.append((fa & fb).sum() / (fa | fb).sum())
     assert np.mean(ious) > 0.5
+
+
+def test_data_command_takes_a_label_margin(graph_path, tmp_path, capsys):
+    from training.cli import LABEL_MARGIN, build_parser, main
+
+    assert LABEL_MARGIN == sampler.SamplerSettings().label_margin
+    out = tmp_path / "set"
+    assert main(["data", "--graph", str(graph_path), "--count", "4", "--out", str(out), "--workers", "1",
+                 "--label-margin", "0.8"]) == 0
+    assert json.loads((out / "manifest.json").read_text())["sampler"]["label_margin"] == 0.8
+    parser = build_parser()
+    assert parser.parse_args(["build", "car", "--label-margin", "1"]).label_margin == 1.0
+    for bad in ("0", "1.5", "wide"):
+        with pytest.raises(SystemExit) as e:
+            parser.parse_args(["data", "--graph", "g", "--out", "o", "--label-margin", bad])
+        assert e.value.code == 2
+        assert "--label-margin" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="label_margin"):
+        sampler.SamplerSettings(label_margin=0.0)
