@@ -38,9 +38,9 @@ epochs), test accuracy of the index and the mean |dP| of the set: margin 0.9 54.
 0.75 62.4 % (0.0032), 0.6 61.8 % (0.0008, 64 % of the samples shrunk to the bare node); first
 draws 47.0 % (0.0052). Below 0.75 the data loses its deformations and gains nothing.
 
-The check stops at the first node that breaks the margin, trying the nodes nearest to c first
-(``NodeDistances.is_nearest``): on a bus graph a draw cost 76 ms with all K distances and 35 ms
-so, with the same decisions.
+The check (``NodeDistances.is_nearest``) makes the same decisions as all K distances would, with
+less work: it stops at the first node that breaks the margin, nearest nodes first, and skips the
+nodes that a lower bound from the triangle inequality already keeps far enough.
 
 Every sample draws from its own generator (``sample_rng(seed, sample_id)``), so a sample does not
 depend on how the set is split into shards or workers.
@@ -159,14 +159,23 @@ class NodeDistances:
         between = between + between.T
         #: per node, the other nodes nearest first: the ones most likely to be nearer to a draw of it
         self.order = [[int(j) for j in np.argsort(between[i], kind="stable") if j != i] for i in range(K)]
+        #: (K, dense, K) float32: each dense sample of node c, its distance to each node j's; by
+        #: the triangle inequality dist(p, node j) >= dist(y, node j) - |p - y| for p's nearest
+        #: sample y of node c, which bounds a draw's distance to j from below without a query
+        self.dense_to_node = np.stack([np.stack([self.trees[j].query(self.trees[c].data)[0] if j != c else
+                                                 np.zeros(dense) for j in range(K)], axis=1)
+                                       for c in range(K)]).astype(np.float32)
+        self._slack = 1e-6 * float(self.dense_to_node.max(initial=0.0))  # float32 rounding, kept on the safe side
 
     def _sides(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, cKDTree]:
         p = sample_points(vertices, faces, self.points, rng)
         return p, cKDTree(sample_points(vertices, faces, self.dense, rng))
 
+    def _own(self, j: int) -> np.ndarray:
+        return self.queries[j * self.points:(j + 1) * self.points]
+
     def _one(self, p: np.ndarray, tree: cKDTree, j: int) -> float:
-        own = self.queries[j * self.points:(j + 1) * self.points]
-        return float(self.trees[j].query(p)[0].mean() + tree.query(own)[0].mean())
+        return float(self.trees[j].query(p)[0].mean() + tree.query(self._own(j))[0].mean())
 
     def __call__(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> np.ndarray:
         """(K,) float64 distances of the mesh (vertices, faces) to every node."""
@@ -175,12 +184,24 @@ class NodeDistances:
 
     def is_nearest(self, vertices: np.ndarray, faces: np.ndarray, node: int, margin: float,
                    rng: np.random.Generator) -> bool:
-        """``is_nearest(self(vertices, faces, rng), node, margin)``, drawing the same points, but
-        stopping at the first node that breaks the margin, trying the nodes nearest to ``node``
-        first: a rejected draw usually costs a few nodes instead of all K."""
+        """``is_nearest(self(vertices, faces, rng), node, margin)``, drawing the same points, with
+        less work: it stops at the first node that breaks the margin, trying the nodes nearest to
+        ``node`` first, and it skips a node whose lower bound (``dense_to_node``; plus the exact
+        node-to-mesh half, which costs one query) already keeps the margin. At margin 0.75 an
+        accepted bus draw took 16 queries instead of 58, an aeroplane draw 9."""
         p, tree = self._sides(vertices, faces, rng)
-        d = self._one(p, tree, node)
-        return all(d <= margin * self._one(p, tree, j) for j in self.order[node])
+        to_node, nearest = self.trees[node].query(p)
+        d = float(to_node.mean() + tree.query(self._own(node))[0].mean())
+        bound = np.clip(self.dense_to_node[node][nearest] - to_node[:, None] - self._slack, 0.0, None).mean(axis=0)
+        for j in self.order[node]:
+            if d <= margin * bound[j]:
+                continue
+            from_node = tree.query(self._own(j))[0].mean()
+            if d <= margin * (bound[j] + from_node):
+                continue
+            if d > margin * float(self.trees[j].query(p)[0].mean() + from_node):
+                return False
+        return True
 
 
 def is_nearest(distances: np.ndarray, node: int, margin: float) -> bool:

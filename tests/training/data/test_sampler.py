@@ -5,6 +5,7 @@ import pytest
 
 from service.geometry.graph import CategoryGraph, Node, load_graph
 from service.geometry.reconstruct import reconstruct
+from service.geometry.surface import sample_points
 from training.data import sampler
 
 # draws wild enough that many end nearer to another node than to their own
@@ -61,7 +62,7 @@ def test_the_early_exit_decides_as_the_full_distances_do(graph, distances):
     for sid in range(30):
         node, kappa = sampler.sample_parameters(graph, prior, WILD, sampler.sample_rng(4, sid))
         rec = reconstruct(graph, node, kappa)
-        for margin in (0.9, 1.0):
+        for margin in (0.6, 0.9, 1.0):
             a, b = np.random.default_rng(sid), np.random.default_rng(sid)
             full = sampler.is_nearest(distances(rec.final, rec.faces, a), node, margin)
             assert distances.is_nearest(rec.final, rec.faces, node, margin, b) == full
@@ -70,6 +71,25 @@ def test_the_early_exit_decides_as_the_full_distances_do(graph, distances):
     assert answers == {True, False}
     for i, order in enumerate(distances.order):  # every other node, once
         assert sorted(order) == [j for j in range(graph.n_nodes) if j != i]
+
+
+def test_the_lower_bounds_are_below_the_distances(graph, distances):
+    def bound_and_exact(node, vertices, faces, sid):
+        p = sample_points(vertices, faces, distances.points, np.random.default_rng(sid))
+        to_c, nearest = distances.trees[node].query(p)
+        bound = np.clip(distances.dense_to_node[node][nearest] - to_c[:, None], 0, None).mean(axis=0)
+        return bound, np.array([t.query(p)[0].mean() for t in distances.trees])
+
+    prior = sampler.fit_displacement_prior(graph, WILD)
+    for sid in range(10):  # wild draws, far from their node: loose bounds, never above
+        node, kappa = sampler.sample_parameters(graph, prior, WILD, sampler.sample_rng(5, sid))
+        rec = reconstruct(graph, node, kappa)
+        bound, exact = bound_and_exact(node, rec.final, rec.faces, sid)
+        assert np.all(bound <= exact + 1e-9) and bound[node] == 0
+    for j, n in enumerate(graph.nodes):  # a bare node: tight bounds on the others
+        bound, exact = bound_and_exact(j, n.vertices, n.faces, j)
+        others = np.arange(graph.n_nodes) != j
+        assert np.all(bound <= exact + 1e-9) and np.all(bound[others] > 0.5 * exact[others])
 
 
 def test_without_nearest_labels_the_first_draw_is_kept(graph, distances):
