@@ -552,6 +552,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
                   "", f"![qualitative results]({figure.name})"]
     lines += ["", "## Setup", "", "| setting | value |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in cfg.items()]
+    if sampler := tr.get("data_sampler"):
+        lines.append(f"| data sampler | {sampler.get('kind')}, label margin {sampler.get('label_margin')} |")
     lines += [f"| software | {', '.join(f'{k} {v}' for k, v in man.get('software', {}).items())} |", ""]
     return "\n".join(lines)
 

@@ -208,7 +208,7 @@ def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
     m = data.manifest
     return {"path": portable_path(folder), "category": m["category"], "nodes": int(m["nodes"]),
             "graph_sha256": m["graph_sha256"], "seed": m.get("seed"), "count": int(len(data)),
-            "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum())}
+            "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum()), "sampler": m.get("sampler")}
 
 
 def build_models(n_nodes: int, latent_norm: bool = False, target_norm: bool = False,
@@ -289,7 +289,8 @@ def _check_run_folder(out: Path, identity: dict[str, Any], config: TrainConfig, 
             (out / name).unlink(missing_ok=True)
     if (out / CONFIG).exists():
         old = json.loads((out / CONFIG).read_text()).get("data", {})
-        if (old.get("graph_sha256"), old.get("count")) != (identity["graph_sha256"], identity["count"]):
+        if [old.get(k) for k in ("graph_sha256", "count", "sampler")] != [
+                identity[k] for k in ("graph_sha256", "count", "sampler")]:
             raise TrainError(f"{out} holds a run on another data set; use --restart or another --out")
     if not (out / WEIGHTS).exists():
         return False

@@ -57,6 +57,7 @@ def test_report_files(evaluation, tmp_path):
     assert "![qualitative results](figure.png)" in text and "![training curves](curves.png)" in text
     assert paths["figure"].stat().st_size > 20_000 and paths["curves"].stat().st_size > 10_000
     assert len(paths["per_sample"].read_text().splitlines()) == 13
+    assert "| data sampler | gmm-dp + sparse-dirichlet-alpha + nearest-node labels, label margin 0.75 |" in text
     assert set(PAPER_TABLE1) >= {"car", "bicycle", "motorbike", "aeroplane", "bus", "chair", "diningtable", "sofa"}
 
 

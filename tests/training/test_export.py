@@ -73,6 +73,7 @@ def test_bundle_follows_the_contract():
     assert m["input"] == {**m["input"], "height": 220, "width": 220, "channels": 1}
     assert m["training"]["preset"] == "fast" and m["training"]["seed"] == 0
     assert m["training"]["data_size"] == S.N_SAMPLES
+    assert m["training"]["data_sampler"]["label_margin"] == 0.75 and "nearest" in m["training"]["data_sampler"]["kind"]
     assert {"torch", "onnxruntime", "numpy"} <= set(m["software"])
     for key in ("accuracy", "precision", "recall", "cae_mse", "kappa_mse", "dist3d", "iou"):
         assert isinstance(m["metrics"][key], float)

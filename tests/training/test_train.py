@@ -96,6 +96,21 @@ def test_a_finished_run_is_kept_and_other_settings_are_refused(whole_run):
     assert (whole_run / T.WEIGHTS).stat().st_mtime_ns == stamp
 
 
+def test_a_run_on_another_sampler_s_data_is_refused(whole_run, tmp_path):
+    # same graph and size, another label margin: another data set, not this run's
+    from training.data.sampler import SamplerSettings
+    from training.data.write import DataSettings, write_dataset
+
+    other = tmp_path / "data"
+    write_dataset(S.tiny_graph(), other, DataSettings(count=S.N_SAMPLES, seed=0, shard_size=20,
+                                                      sampler=SamplerSettings(label_margin=1.0)), workers=1)
+    stamp = (whole_run / T.WEIGHTS).stat().st_mtime_ns
+    with pytest.raises(T.TrainError, match="another data set"):
+        T.train(other, whole_run, S.tiny_config(**SHORT), progress=False)
+    assert (whole_run / T.WEIGHTS).stat().st_mtime_ns == stamp
+    assert json.loads((whole_run / "config.json").read_text())["data"]["sampler"]["label_margin"] == 0.75
+
+
 def test_restart_starts_again(tmp_path):
     data = S.tiny_data()
     T.train(data, tmp_path, S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1), progress=False)
