@@ -102,9 +102,13 @@ LABEL_MARGIN_HELP = ("keep a draw only if its mesh is nearer to its node than M 
 
 
 def _label_margin(text: str) -> float:
-    from training.data.write import label_margin
+    """argparse type of ``--label-margin``: a float in (0, 1], as ``SamplerSettings`` checks it."""
+    from training.data.sampler import SamplerSettings
 
-    return label_margin(text)
+    try:
+        return SamplerSettings(label_margin=float(text)).label_margin
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e).replace("label_margin", "the label margin")) from None
 
 
 def _axis(text: str) -> str:

@@ -154,11 +154,7 @@ class NodeDistances:
         self.points, self.dense, self.n_nodes = points, dense, graph.n_nodes
         self.queries = np.concatenate([sample_points(n.vertices, n.faces, points, rng) for n in graph.nodes])
         self.trees = [cKDTree(sample_points(n.vertices, n.faces, dense, rng)) for n in graph.nodes]
-        K, q = self.n_nodes, self.queries.reshape(self.n_nodes, points, 3)
-        between = np.array([[self.trees[j].query(q[i])[0].mean() for j in range(K)] for i in range(K)])
-        between = between + between.T
-        #: per node, the other nodes nearest first: the ones most likely to be nearer to a draw of it
-        self.order = [[int(j) for j in np.argsort(between[i], kind="stable") if j != i] for i in range(K)]
+        K = self.n_nodes
         #: (K, dense, K) float32: each dense sample of node c, its distance to each node j's; by
         #: the triangle inequality dist(p, node j) >= dist(y, node j) - |p - y| for p's nearest
         #: sample y of node c, which bounds a draw's distance to j from below without a query
@@ -166,6 +162,10 @@ class NodeDistances:
                                                  np.zeros(dense) for j in range(K)], axis=1)
                                        for c in range(K)]).astype(np.float32)
         self._slack = 1e-6 * float(self.dense_to_node.max(initial=0.0))  # float32 rounding, kept on the safe side
+        between = self.dense_to_node.mean(axis=1, dtype=np.float64)
+        between = between + between.T
+        #: per node, the other nodes nearest first: the ones most likely to be nearer to a draw of it
+        self.order = [[int(j) for j in np.argsort(between[i], kind="stable") if j != i] for i in range(K)]
 
     def _sides(self, vertices: np.ndarray, faces: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, cKDTree]:
         p = sample_points(vertices, faces, self.points, rng)

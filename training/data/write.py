@@ -115,16 +115,6 @@ def random_background(rng: np.random.Generator, height: int, width: int) -> np.n
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
-def label_margin(text: str) -> float:
-    """argparse type of ``--label-margin``: a float in (0, 1]."""
-    try:
-        return sampler.SamplerSettings(label_margin=float(text)).label_margin
-    except ValueError as e:
-        import argparse
-
-        raise argparse.ArgumentTypeError(str(e).replace("label_margin", "the label margin")) from None
-
-
 def node_distances(graph: CategoryGraph, settings: DataSettings) -> sampler.NodeDistances | None:
     """The graph's node distances for nearest-node labels (None when they are off)."""
     if not settings.sampler.nearest_labels:
