@@ -962,6 +962,11 @@ components:
           title: Blend Gain
           description: 'the bundle''s blend gain in [0, 1] (1: the paper''s blend)'
           default: 1.0
+        mirror:
+          type: boolean
+          title: Mirror
+          description: whether the answer averages the image's and its mirror image's (the bundle's inference.mirror)
+          default: false
         background:
           type: string
           title: Background

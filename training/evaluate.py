@@ -38,6 +38,7 @@ from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
+from service.inference.model import merge_mirrors, with_mirrors
 from service.registry.digest import sha256_file
 from training import metrics as M
 from training.data.dataset import Dataset, load_dataset
@@ -91,6 +92,8 @@ class OnnxBundle:
                 raise EvaluationError(f"{self.folder}: no {name}.onnx")
         self.graph: CategoryGraph = load_graph(self.folder / "graph.npz")
         self.blend_gain = float((self.manifest.get("blend") or {}).get("gain", 1.0))  # service.geometry.blend
+        #: mirror averaging (``service.inference.model``), as the service runs the bundle
+        self.mirror = bool((self.manifest.get("inference") or {}).get("mirror", False))
 
     def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
         """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) of
@@ -98,11 +101,13 @@ class OnnxBundle:
         out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": []}
         for start in range(0, len(images), batch_size):
             x = to_network_input(images[start:start + batch_size])
-            z = self.sessions["encoder"].run(["latent"], {"image": x})[0]
-            out["logits"].append(self.sessions["classifier"].run(["logits"], {"latent": z})[0])
-            out["kappa"].append(self.sessions["regressor"].run(["kappa"], {"latent": z})[0])
-            if "decoder" in self.sessions:
-                rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z})[0]
+            z = self.sessions["encoder"].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
+            out["logits"].append(merge_mirrors(self.sessions["classifier"].run(["logits"], {"latent": z})[0],
+                                               self.mirror))
+            out["kappa"].append(merge_mirrors(self.sessions["regressor"].run(["kappa"], {"latent": z})[0],
+                                              self.mirror))
+            if "decoder" in self.sessions:  # the CAE's own error, of the image itself
+                rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z[:len(x)]})[0]
                 out["cae_se"].append(((rec - x) ** 2).reshape(len(x), -1).mean(axis=1))
         return {k: np.concatenate(v) for k, v in out.items() if v}
 
@@ -239,6 +244,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
 
     metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
     metrics["blend_gain"] = model.blend_gain
+    metrics["mirror"] = model.mirror
     if "cae_se" not in out:
         metrics["cae_mse"], metrics["cae_mse_source"] = _cae_from_log(manifest, bundle), "training log"
     samples = {"sample_id": test.sample_id, "index": test.index, "predicted": predicted,
@@ -450,7 +456,10 @@ def _options(manifest: dict[str, Any]) -> str:
     gain = (manifest.get("blend") or {}).get("gain", 1.0)
     if gain != 1.0:
         parts.append(f"blend gain {gain:g}")
+    if (manifest.get("inference") or {}).get("mirror"):
+        parts.append("mirror averaging")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
+                                    ("mirror augmentation", cfg.get("mirror_augment")),
                                     ("int8 heads", opts.get("quantize")), ("float16 graph", opts.get("graph_float16")))
               if on]
     return ", ".join(parts)

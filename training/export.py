@@ -154,7 +154,8 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
-              source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None) -> dict[str, Any]:
+              source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None,
+              mirror: bool = False) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -183,6 +184,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "software": config.get("software", {}) | software_versions(),
         "size_options": options,
         "blend": blend or {"gain": 1.0, "calibration": None},
+        "inference": {"mirror": bool(mirror)},
     }
 
 
@@ -252,7 +254,7 @@ def _source(source: Path, setup: str) -> _Source:
 def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
                   settings: Any = None, progress: bool = True, setup: str = "final",
-                  blend_gain: float | None = None) -> tuple[Path, Any]:
+                  blend_gain: float | None = None, mirror: bool = True) -> tuple[Path, Any]:
     """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
     source : a run folder of ``training.train``, or a bundle exported without size options (its
@@ -264,6 +266,9 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     stage, the paper's own setup, for the report to compare).
     blend_gain : the bundle's blend gain (``service.geometry.blend``); None picks it on fresh
     samples (``training.blend_gain``), 1.0 is the paper's blend.
+    mirror : whether the bundle averages each image's answers with its mirror image's
+    (``service.inference.model``; False is the paper's single pass). The blend gain is picked and
+    the bundle evaluated the way it will be served.
     """
     from training.evaluate import EvalSettings, evaluate_bundle
 
@@ -300,7 +305,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
                                                             options=options, setup=setup, source=src.origin,
-                                                            blend=blend))
+                                                            blend=blend, mirror=mirror))
 
         finish({})
         if blend_gain is None:  # picked on fresh samples through the files just written

@@ -1,4 +1,12 @@
-"""A loaded bundle version: its manifest, graph and three ONNX sessions, created once."""
+"""A loaded bundle version: its manifest, graph and three ONNX sessions, created once.
+
+Mirror averaging (a bundle's ``inference.mirror``): every model of a category is mirror-symmetric
+about its plane X = 0 (DESIGN section 2), so the left-right mirror image of a view is a view of
+the same object from the mirrored viewpoint, with the same node c and the same kappa (dP is of the
+symmetric lattice, alpha of whole nodes). Such a bundle runs each image and its mirror image as one
+batch and averages the two answers, logits and kappa: the networks' errors on the two views are
+partly independent, so the average is the better estimate of both.
+"""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -34,6 +42,20 @@ class Prediction:
         return float(p[self.node] / p.sum())
 
 
+def with_mirrors(images: np.ndarray) -> np.ndarray:
+    """(2N, 1, H, W): network images (N, 1, H, W) followed by their left-right mirror images."""
+    return np.concatenate([images, images[..., ::-1]])
+
+
+def merge_mirrors(out: np.ndarray, mirror: bool) -> np.ndarray:
+    """(N, ...) float32: the mean of the two halves of an answer (2N, ...) to ``with_mirrors``, or
+    ``out`` itself where ``mirror`` is false."""
+    if not mirror:
+        return out
+    n = len(out) // 2
+    return ((out[:n].astype(np.float64) + out[n:]) / 2).astype(np.float32)
+
+
 @dataclass(frozen=True)
 class LoadedModel:
     """One version of one category, ready to serve; immutable, shared by concurrent requests."""
@@ -62,6 +84,11 @@ class LoadedModel:
     def regress(self, latent: np.ndarray) -> np.ndarray:
         """kappa (N, 96 + K) float32."""
         return self.regressor.run(["kappa"], {"latent": latent})[0]
+
+    @property
+    def mirror(self) -> bool:
+        """Whether this bundle averages each image's answers with its mirror image's."""
+        return self.manifest.inference.mirror
 
 
 def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> LoadedModel:

@@ -1,8 +1,10 @@
 """Image bytes -> mesh: the one reconstruct path of the HTTP service and of ``image2mesh reconstruct``.
 
 decode -> background -> preprocess (the shared one of training) -> encoder -> classifier ->
-regressor -> geometry (node c = arg max logits, symmetric FFD of kappa[:96], blend by kappa[96:],
-``service.geometry.reconstruct``) -> export (GLB / OBJ through trimesh, or JSON).
+regressor (a bundle with ``inference.mirror`` runs the image and its mirror image as one batch and
+averages the answers, ``service.inference.model``) -> geometry (node c = arg max logits, symmetric
+FFD of kappa[:96], blend by kappa[96:], ``service.geometry.reconstruct``) -> export (GLB / OBJ
+through trimesh, or JSON).
 
 Meshes are in the canonical frame of DESIGN section 2: +Y up, the object's front towards -Z, mirror
 plane X = 0, centred, bounding-box diagonal 1 (so a glTF viewer shows it upright, about one metre
@@ -24,7 +26,7 @@ from service.geometry.reconstruct import Reconstruction, reconstruct
 from service.imaging.background import DEFAULT_PARAMS, BackgroundMode, BackgroundParams, remove_background
 from service.imaging.decode import decode_image
 from service.imaging.preprocess import preprocess, to_network_input
-from service.inference.model import LoadedModel, Prediction
+from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
 
 MeshFormat = Literal["glb", "obj", "json"]
 MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")
@@ -84,12 +86,14 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     cutout = remove_background(gray, background, params)
     watch.lap("background")
     x = to_network_input(preprocess(cutout.image, cutout.mask))
+    if model.mirror:
+        x = with_mirrors(x)
     watch.lap("preprocess")
     latent = model.encode(x)
     watch.lap("encoder")
-    logits = model.classify(latent)[0]
+    logits = merge_mirrors(model.classify(latent), model.mirror)[0]
     watch.lap("classifier")
-    kappa = model.regress(latent)[0]
+    kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
     watch.lap("regressor")
     prediction = Prediction(logits=logits, kappa=kappa)
     mesh = reconstruct(model.graph, prediction.node, kappa, model.manifest.blend.gain)
@@ -129,6 +133,7 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
         "ffd_displacements": np.round(p.kappa[:96].astype(np.float64).reshape(32, 3), 7).tolist(),
         "alphas": np.round(p.kappa[96:].astype(np.float64), 7).tolist(),
         "blend_gain": result.model.manifest.blend.gain,
+        "mirror": result.model.mirror,
         "background": result.background,
         "timings_ms": {},
         "mesh": _mesh_json(m.final, m.faces),

@@ -85,6 +85,12 @@ class BlendSpec(_Open):
     gain: float = Field(default=1.0, ge=0, le=1)  # service.geometry.blend's blend gain
 
 
+class InferenceSpec(_Open):
+    #: average the networks' answers for the image and its left-right mirror image
+    #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
+    mirror: bool = False
+
+
 class BundleManifest(_Open):
     """``manifest.json``; fields beyond the contract's are kept as they are."""
 
@@ -99,6 +105,7 @@ class BundleManifest(_Open):
     training: dict[str, Any]
     software: dict[str, Any]
     blend: BlendSpec = Field(default_factory=BlendSpec)  # optional: absent means gain 1, the paper's blend
+    inference: InferenceSpec = Field(default_factory=InferenceSpec)  # optional: absent means one pass
 
     @field_validator("category", "version")
     @classmethod

@@ -7,14 +7,16 @@ import trimesh
 
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import preprocess, to_network_input
-from service.inference.model import Prediction, load_model
+from service.inference.model import Prediction, load_model, merge_mirrors, with_mirrors
 from service.inference.pipeline import (
     ImageLimits,
     export_result,
     reconstruct_image,
+    result_json,
     server_timing,
 )
 from service.inference.sessions import CPU, SessionConfig, providers
+from tests.service.bundles import write_manifest
 from tests.service.helpers import drawn_gray, encode
 
 LIMITS = ImageLimits(max_bytes=10**8, max_pixels=10**8)
@@ -37,6 +39,38 @@ def test_the_pipeline_is_the_networks_then_the_geometry(model):
     np.testing.assert_allclose(result.mesh.final, expected.final, atol=1e-9)
     assert list(result.timings_ms) == ["decode", "background", "preprocess", "encoder", "classifier", "regressor",
                                        "geometry"]
+
+
+def _single_pass(model, x):
+    z = model.encoder.run(None, {"image": x})[0]
+    return model.classifier.run(None, {"latent": z})[0][0], model.regressor.run(None, {"latent": z})[0][0]
+
+
+def test_a_mirror_bundle_averages_the_answers_for_the_image_and_its_mirror_image(bundle_cache, tmp_path):
+    import shutil
+
+    folder = shutil.copytree(bundle_cache("car", "1"), tmp_path / "mirror")
+    write_manifest(folder, "car", "1", 3, inference={"mirror": True})
+    mirror = load_model(folder, SessionConfig())
+    assert mirror.mirror and not load_model(bundle_cache("car", "1"), SessionConfig()).mirror
+    gray = drawn_gray()  # one leg, on the left: its mirror image is another image
+    x = to_network_input(preprocess(gray))
+    (la, ka), (lb, kb) = _single_pass(mirror, x), _single_pass(mirror, x[..., ::-1].copy())
+    assert not np.allclose(ka, kb)
+    result = reconstruct_image(mirror, encode(gray), background="none", limits=LIMITS)
+    np.testing.assert_allclose(result.prediction.logits, (la + lb) / 2, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(result.prediction.kappa, (ka + kb) / 2, rtol=1e-5, atol=1e-7)
+    assert result_json(result, stages=False)["mirror"] is True
+
+
+def test_mirror_helpers_batch_then_average():
+    x = np.arange(2 * 1 * 2 * 3, dtype=np.float32).reshape(2, 1, 2, 3)
+    batch = with_mirrors(x)
+    assert batch.shape == (4, 1, 2, 3)
+    np.testing.assert_array_equal(batch[2:], x[..., ::-1])
+    out = np.array([[1.0], [2.0], [3.0], [6.0]], np.float32)
+    np.testing.assert_array_equal(merge_mirrors(out, True), [[2.0], [4.0]])
+    assert merge_mirrors(out, False) is out
 
 
 def test_different_images_give_different_answers(model):
