@@ -4,6 +4,11 @@ Images stay uint8 (N, 220, 220) in memory (a quarter of float32) and become the 
 of ``service.imaging.preprocess.to_network_input`` one batch at a time. Shuffling draws from a
 ``torch.Generator`` the caller seeds per (stage, epoch), so a resumed run sees the same batches
 as an uninterrupted one. Losses returned are means over samples (batch means weighted by size).
+
+Mirror augmentation (``mirror=True``, beyond the paper): each training image is replaced by its
+left-right mirror image with probability 1/2, drawn from the same generator. Every model of a
+category is mirror-symmetric, so the mirror image of a view is a view of the same object: the same
+node and kappa (``service.inference.model``).
 """
 from __future__ import annotations
 
@@ -27,9 +32,25 @@ def batches(n: int, batch_size: int, generator: torch.Generator | None = None) -
         yield order[start:start + batch_size]
 
 
-def image_batch(images: np.ndarray, idx: torch.Tensor) -> torch.Tensor:
-    """float32 (b, 1, 220, 220) in [-1, 1] from uint8 images (N, 220, 220) at indices idx (b,)."""
-    return torch.from_numpy(to_network_input(images[idx.numpy()]))
+def image_batch(images: np.ndarray, idx: torch.Tensor, flip: torch.Tensor | None = None) -> torch.Tensor:
+    """float32 (b, 1, 220, 220) in [-1, 1] from uint8 images (N, 220, 220) at indices idx (b,);
+    the images where ``flip`` (b,) bool is true left-right mirrored."""
+    batch = images[idx.numpy()]
+    if flip is not None and bool(flip.any()):
+        batch = batch.copy()
+        rows = flip.numpy()
+        batch[rows] = batch[rows][:, :, ::-1]
+    return torch.from_numpy(to_network_input(batch))
+
+
+def _flips(idx: torch.Tensor, generator: torch.Generator, mirror: bool) -> torch.Tensor | None:
+    """(b,) bool, each true with probability 1/2, drawn from ``generator``; None without ``mirror``."""
+    return torch.rand(len(idx), generator=generator) < 0.5 if mirror else None
+
+
+def mirrored(images: np.ndarray) -> np.ndarray:
+    """uint8 (N, 220, 220): the left-right mirror images of ``images`` (a view, no copy)."""
+    return images[:, :, ::-1]
 
 
 def _optimise(n: int, batch_size: int, generator: torch.Generator, optimizer: torch.optim.Optimizer,
@@ -54,12 +75,13 @@ def _optimise(n: int, batch_size: int, generator: torch.Generator, optimizer: to
 
 
 def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch.optim.Optimizer, batch_size: int,
-                            generator: torch.Generator, progress: Progress | None = None) -> float:
+                            generator: torch.Generator, progress: Progress | None = None,
+                            mirror: bool = False) -> float:
     """One epoch of MSE reconstruction training; images uint8 (N, 220, 220). Mean loss."""
     cae.train()
 
     def batch_loss(idx: torch.Tensor) -> torch.Tensor:
-        x = image_batch(images, idx)
+        x = image_batch(images, idx, _flips(idx, generator, mirror))
         return nn.functional.mse_loss(cae(x), x)
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, progress)
@@ -123,14 +145,15 @@ def joint_losses(models: dict[str, nn.Module], losses: dict[str, nn.Module], x: 
 def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray,
                       labels: torch.Tensor, kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
                       generator: torch.Generator, weights: tuple[float, float, float],
-                      clip: float | None = None) -> float:
+                      clip: float | None = None, mirror: bool = False) -> float:
     """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
     trained together (gradient norm clipped to ``clip``); mean weighted loss."""
     for m in models.values():
         m.train()
 
     def batch_loss(idx: torch.Tensor) -> torch.Tensor:
-        parts = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx])[:3]
+        x = image_batch(images, idx, _flips(idx, generator, mirror))
+        parts = joint_losses(models, losses, x, labels[idx], kappa[idx])[:3]
         return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, clip=clip)

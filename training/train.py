@@ -50,6 +50,7 @@ from training.engine import (
     encode,
     head_loss,
     joint_test,
+    mirrored,
     train_autoencoder_epoch,
     train_head_epoch,
     train_joint_epoch,
@@ -94,6 +95,9 @@ class TrainConfig:
     finetune_clip: float = 1.0  # the gradients' global norm is clipped to this in the joint stage
     finetune_weights: tuple[float, float, float] = (1.0, 1.0, 10.0)  # reconstruction, classifier, regressor
     encoder_channels: tuple[int, int, int] = PAPER_CHANNELS  # beyond the paper when wider (nets/cae.py)
+    #: beyond the paper: mirror augmentation (``training.engine``): random left-right mirror images in
+    #: the CAE and joint stages, and the heads trained on the latents of both each image and its mirror
+    mirror_augment: bool = False
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
 
@@ -127,15 +131,16 @@ class TrainConfig:
 #: CAE ~80 s an epoch, test loss still falling at 8; classifier ~5 s, test accuracy flat after
 #: 15 (0.596, then 0.59-0.60); regressor ~8 s, best test loss at epoch 8 (0.912); joint stage
 #: ~83 s, test accuracy highest at epochs 2-4 (0.626-0.630) and 0.617 at 10. That is ~19 minutes
-#: against 29 with the earlier 20 / 15 / 10. paper: the paper's epochs (section 4.5), none of the
-#: options.
+#: against 29 with the earlier 20 / 15 / 10. Since 2026.12.15 standard also mirrors (``mirror_augment``):
+#: the heads train on twice the latents, about 90 s more. paper: the paper's epochs (section 4.5),
+#: none of the options.
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
                         cae_batch_size=16, head_batch_size=32, latent_norm=True, target_norm=True,
                         finetune_epochs=4, finetune_weights=(1.0, 1.0, 0.1), checkpoint_seconds=30.0),
     "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=15, regressor_epochs=10,
                             latent_norm=True, target_norm=True, finetune_epochs=4,
-                            finetune_weights=(1.0, 1.0, 0.1)),
+                            finetune_weights=(1.0, 1.0, 0.1), mirror_augment=True),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
 }
@@ -317,7 +322,7 @@ def _train_cae(run: _Run, train_set: Dataset, test_set: Dataset, resumed: str | 
         for epoch in range(len(stage_log["epochs"]) + 1, config.cae_epochs + 1):
             t0 = time.perf_counter()
             loss = train_autoencoder_epoch(cae, train_set.images, run.optimizer, config.cae_batch_size,
-                                           _generator(config.seed, "cae", epoch))
+                                           _generator(config.seed, "cae", epoch), mirror=config.mirror_augment)
             test = autoencoder_loss(cae, test_set.images) if len(test_set) else float("nan")
             _epoch_done(run, "cae", {"epoch": epoch, "train_loss": loss, "test_loss": test,
                                      "seconds": round(time.perf_counter() - t0, 3)})
@@ -379,14 +384,17 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
     t0 = time.perf_counter()
     encoder = run.models["cae"].encoder
     z = (encode(encoder, train_set.images), encode(encoder, test_set.images))
+    if config.mirror_augment:  # the heads see each training image and its mirror image, with one target
+        z = (torch.cat([z[0], encode(encoder, mirrored(train_set.images))]), z[1])
     run.log["latent_seconds"] = round(time.perf_counter() - t0, 3)
     if config.latent_norm:  # the same statistics on a resume: the same encoder, the same images
         for stage in ("classifier", "regressor"):
             if not run.log["stages"][stage]["done"]:
                 run.models[stage].norm.fit(z[0])
-    targets = {"classifier": (torch.from_numpy(train_set.index.astype(np.int64)),
+    copies = 2 if config.mirror_augment else 1
+    targets = {"classifier": (torch.from_numpy(np.tile(train_set.index.astype(np.int64), copies)),
                               torch.from_numpy(test_set.index.astype(np.int64))),
-               "regressor": (torch.from_numpy(train_set.kappa.astype(np.float32)),
+               "regressor": (torch.from_numpy(np.tile(train_set.kappa.astype(np.float32), (copies, 1))),
                              torch.from_numpy(test_set.kappa.astype(np.float32)))}
     if config.target_norm and not run.log["stages"]["regressor"]["done"]:  # from the same kappas on a resume
         run.models["regressor"].fit_targets(targets["regressor"][0])
@@ -427,7 +435,7 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, losses: dict[str
             t0 = time.perf_counter()
             loss = train_joint_epoch(run.models, losses, train_set.images, labels[0], kappa[0], run.optimizer,
                                      config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
-                                     clip=config.finetune_clip)
+                                     clip=config.finetune_clip, mirror=config.mirror_augment)
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
                 t = joint_test(run.models, losses, test_set.images, labels[1], kappa[1])

@@ -184,3 +184,34 @@ def test_clipping_bounds_each_step():
     after = torch.cat([p.detach().flatten() for p in lin.parameters()])
     assert 0 < float((after - before).norm()) <= 0.5 + 1e-6
     assert T.PRESETS["standard"].finetune_clip == 1.0
+
+
+def test_image_batch_mirrors_the_flagged_images_only():
+    from training.engine import image_batch, mirrored
+
+    images = torch.randint(0, 256, (4, 220, 220), generator=torch.Generator().manual_seed(0)).to(torch.uint8).numpy()
+    idx = torch.tensor([2, 0, 3])
+    out = image_batch(images, idx, torch.tensor([True, False, True]))
+    plain = image_batch(images, idx)
+    torch.testing.assert_close(out[1], plain[1])
+    torch.testing.assert_close(out[0], image_batch(mirrored(images), torch.tensor([2]))[0])
+    torch.testing.assert_close(out[2, 0], plain[2, 0].flip(-1))
+    assert not torch.equal(out[0], plain[0])
+
+
+def test_mirror_augmentation_fits_the_heads_on_both_views(tmp_path):
+    from training.data.dataset import load_dataset
+    from training.engine import encode, mirrored
+
+    data = S.tiny_data()
+    config = S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1, finetune_epochs=0,
+                           latent_norm=True, mirror_augment=True)
+    T.train(data, tmp_path, config, progress=False)
+    models, recorded = T.load_weights(tmp_path)
+    assert recorded["train"]["mirror_augment"] is True
+    images = load_dataset(data).train().images
+    encoder = models["cae"].encoder
+    both = torch.cat([encode(encoder, images), encode(encoder, mirrored(images))])
+    torch.testing.assert_close(models["classifier"].norm.mean, both.mean(0), atol=1e-5, rtol=1e-4)
+    assert not torch.allclose(models["classifier"].norm.mean, encode(encoder, images).mean(0), atol=1e-5)
+    assert T.PRESETS["standard"].mirror_augment and not T.PRESETS["paper"].mirror_augment
