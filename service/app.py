@@ -1,7 +1,8 @@
 """The FastAPI app: ``create_app(settings)`` and its lifespan.
 
-The lifespan opens the registry (engine, migrations, bundle store), seeds it from the shipped
-``models/`` when it holds no version, loads every active version (sessions and graphs, once), and
+The lifespan opens the registry (engine, migrations, bundle store), registers the shipped bundles
+of ``models/`` it does not hold yet (``ModelRegistry.seed``), loads every active version (sessions
+and graphs, once), and
 keeps a worker in step with activations made by other workers; at shutdown it disposes of the
 engine. Nothing is created at import time.
 """
@@ -46,8 +47,9 @@ _SMALL_BODY = 1 << 20  # form fields and multipart overhead on top of a file's o
 
 def open_registry(settings: Settings, *, seed: bool | None = None,
                   load: bool = True) -> tuple[ModelRegistry, Engine]:
-    """Engine (migrated), store and pool as one ``ModelRegistry``; seeded from ``models_dir`` when
-    empty (``seed``: the setting when None); with ``load``, every active version loaded."""
+    """Engine (migrated), store and pool as one ``ModelRegistry``; seeded from ``models_dir``
+    (``seed``: the setting when None; ``ModelRegistry.seed``); with ``load``, every active version
+    loaded."""
     engine = create_registry_engine(settings.resolved_database_url)
     migrate(engine)
     registry = ModelRegistry(
@@ -56,9 +58,9 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
                                      inter_op_threads=settings.onnx_inter_op_threads),
         max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
     if settings.seed_on_empty if seed is None else seed:
-        activated = registry.seed(settings.models_dir)
+        activated = registry.seed(settings.models_dir, updates=settings.shipped_updates)
         if activated:
-            log.info("empty registry seeded from %s: %s", settings.models_dir, ", ".join(activated))
+            log.info("shipped bundles from %s activated: %s", settings.models_dir, ", ".join(activated))
     if load:
         registry.sync()
     return registry, engine

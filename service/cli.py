@@ -166,7 +166,7 @@ def cmd_openapi(args: argparse.Namespace) -> int:
 
 def add_commands(sub: Any) -> None:
     """Register serve, reconstruct, push and openapi on the ``add_subparsers()`` object ``sub``."""
-    s = sub.add_parser("serve", help="run the HTTP service (seeds an empty registry from models/)")
+    s = sub.add_parser("serve", help="run the HTTP service (registers the bundles of models/ it does not hold yet)")
     s.add_argument("--host", default=None, help="default IMAGE2MESH_HOST or 127.0.0.1")
     s.add_argument("--port", type=int, default=None, help="default IMAGE2MESH_PORT or 8000")
     s.add_argument("--workers", type=int, default=None, help="processes (default IMAGE2MESH_WORKERS or 1)")

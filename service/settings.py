@@ -13,6 +13,9 @@ variable                               meaning (default)
 ``IMAGE2MESH_MODELS_DIR``              shipped bundles ``<category>/<version>/`` (repo ``models/``)
 ``IMAGE2MESH_SEED_ON_EMPTY``           register + activate the shipped bundles when the registry
                                        holds no version (true)
+``IMAGE2MESH_SHIPPED_UPDATES``         on a registry that holds versions: register the shipped
+                                       versions it never held (nor deleted), and activate the newest
+                                       where no admin chose the active one (true)
 ``IMAGE2MESH_HOST`` / ``_PORT`` /      ``image2mesh serve`` defaults (127.0.0.1, 8000, 1)
 ``_WORKERS``
 ``IMAGE2MESH_MAX_IMAGE_BYTES``         413 above this many bytes of image (20 MiB)
@@ -59,6 +62,7 @@ class Settings(BaseSettings):
     database_url: str | None = None
     models_dir: Path = Field(default_factory=repository_models_dir)
     seed_on_empty: bool = True
+    shipped_updates: bool = True
 
     host: str = "127.0.0.1"
     port: int = Field(default=8000, ge=0, le=65535)

@@ -282,16 +282,29 @@ class ModelRegistry:
         log.info("deleted %s/%s by %s", category, version, actor)
 
     # -- start-up and workers --------------------------------------------------------------------
-    def seed(self, models_dir: Path, *, actor: str = "seed") -> list[str]:
-        """On an empty registry: register every bundle ``models_dir/<category>/<version>/`` and
-        activate the newest (manifest ``created_at``, then label) of each category. Bundles that
-        fail their checks are logged and left out. Returns the ``category/version`` activated."""
+    def seed(self, models_dir: Path, *, updates: bool = True, actor: str = "seed") -> list[str]:
+        """Register the bundles shipped in ``models_dir/<category>/<version>/`` and activate the
+        newest (manifest ``created_at``, then label) of each category.
+
+        An empty registry gets every shipped bundle. One that holds versions (a deployment started
+        again from a newer image) gets, with ``updates``, the shipped versions it has never held (not
+        those an admin deleted), and a category's newest shipped version is activated only where
+        nothing is active or where the active version was last chosen by this seeding, never by an
+        admin, and is older. Without ``updates`` such a registry is left as it is. Bundles that fail
+        their checks are logged and left out. Returns the ``category/version`` activated."""
         with self.sessions() as s:
-            if repo.count_versions(s) > 0:
+            empty = repo.count_versions(s) == 0
+            if not empty and not updates:
                 return []
+            deleted = repo.deleted_versions(s)
         newest: dict[str, tuple[datetime, str]] = {}
         for folder in shipped_bundles(models_dir):
             try:
+                manifest = read_manifest(folder)
+                with self.sessions() as s:
+                    held = repo.get_version(s, category=manifest.category, version=manifest.version) is not None
+                if held or (manifest.category, manifest.version) in deleted:
+                    continue
                 record = self.register_folder(folder, actor=actor)
             except Image2MeshError as e:
                 log.error("shipped bundle %s left out: %s", folder, e)
@@ -300,7 +313,12 @@ class ModelRegistry:
             if record.category not in newest or key > newest[record.category]:
                 newest[record.category] = key
         activated = []
-        for category, (_, version) in sorted(newest.items()):
+        for category, (created_at, version) in sorted(newest.items()):
+            with self.sessions() as s:
+                active = repo.active_versions(s).get(category)
+                chosen_by = repo.last_activation_actor(s, category=category)
+                if active is not None and (chosen_by != actor or _utc(active.created_at) >= _utc(created_at)):
+                    continue
             self.activate(category=category, version=version, actor=actor)
             activated.append(f"{category}/{version}")
         return activated

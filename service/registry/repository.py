@@ -99,3 +99,17 @@ def list_audit_events(session: Session, *, category: str, limit: int = 200) -> l
     stmt = (select(AuditEvent).where(AuditEvent.category == category)
             .order_by(AuditEvent.id.desc()).limit(limit))
     return list(session.scalars(stmt))
+
+
+def deleted_versions(session: Session) -> set[tuple[str, str]]:
+    """(category, version) of every version ever deleted (from the audit log)."""
+    stmt = select(AuditEvent.category, AuditEvent.version).where(AuditEvent.action == "delete")
+    return {(c, v) for c, v in session.execute(stmt) if v is not None}
+
+
+def last_activation_actor(session: Session, *, category: str) -> str | None:
+    """Who last changed the category's active version (activate or rollback), None if nobody did."""
+    stmt = (select(AuditEvent.actor).where(AuditEvent.category == category,
+                                           AuditEvent.action.in_(("activate", "rollback")))
+            .order_by(AuditEvent.id.desc()).limit(1))
+    return session.scalars(stmt).one_or_none()

@@ -62,11 +62,54 @@ def test_seeding_registers_everything_and_activates_the_newest(tmp_path, bundle_
     assert all(v.pushed_by == "seed" for v in registry.versions("car"))
     assert (settings.bundles_dir / "car" / "new" / "encoder.onnx").is_file()
     assert registry.readiness() == {"car": True, "chair": True}
-    # a registry that holds versions is not seeded again, whatever models/ holds
+    # without updates, a registry that holds versions is not seeded again, whatever models/ holds
     shutil.rmtree(models / "chair")
     relabel(bundle_cache("bus", "1"), models / "bus" / "1", "1")
-    again = opened(settings)
+    again = opened(make_settings(tmp_path, models, shipped_updates=False))
     assert sorted(c.name for c in again.categories()) == ["car", "chair"]
+
+
+def _ship(bundle_cache, models, category, version, day):
+    relabel(bundle_cache(category, "1"), models / category / version, version)
+    write_manifest(models / category / version, category, version, 3, created_at=f"{day}T00:00:00+00:00")
+
+
+def test_a_newer_image_s_shipped_versions_are_registered_where_no_admin_chose(tmp_path, bundle_cache, opened):
+    models = tmp_path / "models"
+    for category in ("car", "chair", "sofa"):
+        _ship(bundle_cache, models, category, "1", "2026-01-01")
+    _ship(bundle_cache, models, "chair", "0", "2025-12-01")
+    settings = make_settings(tmp_path, models)
+    first = opened(settings)
+    first.activate(category="chair", version="0", actor="admin")  # an admin's choice
+    _ship(bundle_cache, models, "sofa", "0", "2025-06-01")
+    # the next image ships car 2 and chair 2, drops car 1, and ships bus for the first time
+    shutil.rmtree(models / "car" / "1")
+    for category in ("car", "chair"):
+        _ship(bundle_cache, models, category, "2", "2026-02-01")
+    _ship(bundle_cache, models, "bus", "1", "2026-02-01")
+    upgraded = opened(settings)
+    cats = {c.name: c for c in upgraded.categories()}
+    assert cats["car"].active_version == "2" and cats["car"].loaded_version == "2"
+    assert {v.version for v in upgraded.versions("car")} == {"1", "2"}  # the old copy stays, inactive
+    assert cats["chair"].active_version == "0"  # the admin's choice stands
+    assert {v.version for v in upgraded.versions("chair")} == {"0", "1", "2"}
+    assert cats["bus"].active_version == "1"
+    # an older shipped version never replaces a newer active one
+    assert cats["sofa"].active_version == "1" and {v.version for v in upgraded.versions("sofa")} == {"0", "1"}
+
+
+def test_a_version_an_admin_deleted_is_not_registered_again(tmp_path, bundle_cache, opened):
+    models = tmp_path / "models"
+    for version, day in (("1", "2026-01-01"), ("2", "2026-02-01")):
+        _ship(bundle_cache, models, "car", version, day)
+    settings = make_settings(tmp_path, models)
+    first = opened(settings)
+    first.activate(category="car", version="1", actor="admin")
+    first.delete(category="car", version="2", actor="admin")
+    again = opened(settings)
+    assert {v.version for v in again.versions("car")} == {"1"}
+    assert again.category("car").active_version == "1"
 
 
 def test_seeding_is_off_when_asked(tmp_path, models_dir, opened):
