@@ -79,6 +79,7 @@ def test_bundle_follows_the_contract():
         assert isinstance(m["metrics"][key], float)
     assert set(m["metrics"]["baselines"]) == {"template", "template_ffd"}
     assert load_graph(bundle / "graph.npz").n_nodes == K
+    assert m["inference"] == {"mirror": True} and m["metrics"]["mirror"] is True  # the default, as evaluated
     assert not [p for p in bundle.parent.iterdir() if p.name.startswith(".")]  # no staging left behind
     checker = S.check_bundle_module()
     if checker is None:
@@ -179,3 +180,19 @@ def test_the_services_own_validation_accepts_the_bundle():
     registry = pytest.importorskip("service.registry.bundle")
     manifest = registry.validate_bundle(S.tiny_bundle(), category=S.CATEGORY)
     assert manifest.n_nodes == K
+
+
+def test_a_mirror_bundle_evaluates_the_mean_of_both_views(tmp_path):
+    from training.data.dataset import load_dataset
+    from training.evaluate import OnnxBundle
+
+    mirror = S.tiny_bundle()
+    single, evaluation = export_bundle(mirror, tmp_path, version="single", mirror=False,
+                                       settings=EvalSettings(n_points=1000, geometry_limit=4), progress=False)
+    assert evaluation.manifest["inference"] == {"mirror": False} and evaluation.metrics["mirror"] is False
+    images = load_dataset(S.tiny_data()).test().images[:5]
+    both, one = OnnxBundle(mirror).infer(images), OnnxBundle(single)
+    plain, flipped = one.infer(images), one.infer(images[:, :, ::-1].copy())
+    for key in ("logits", "kappa"):
+        np.testing.assert_allclose(both[key], (plain[key] + flipped[key]) / 2, rtol=1e-5, atol=1e-6)
+    np.testing.assert_allclose(both["cae_se"], plain["cae_se"], rtol=1e-6)  # the CAE's error of the image itself
