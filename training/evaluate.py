@@ -424,7 +424,8 @@ def _size_section(manifest: dict[str, Any]) -> list[str]:
         return ["No size options: the heads are float32 and the graph as built.", ""]
     ref, changes = opts["reference_metrics"], opts["relative_change"]
     kind = opts.get("quantize_kind", "dynamic int8 (MatMul/Gemm)")  # bundles before int8 weights: dynamic
-    heads = f"Heads quantised ({kind}): yes" if opts.get("quantize") else "Heads quantised: no"
+    which = ", ".join(opts.get("quantized_heads", ["classifier", "regressor"]))
+    heads = f"Heads quantised ({kind}): {which}" if opts.get("quantize") else "Heads quantised: no"
     lines = [f"{heads}; graph arrays "
              f"in float16: {'yes' if opts.get('graph_float16') else 'no'}. The unchanged export was evaluated on the "
              f"same samples first. **All metrics within {100 * opts['tolerance']:.0f} % of it: "

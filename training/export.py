@@ -19,7 +19,8 @@ the service's path) so the manifest carries the evaluation's metrics, then renam
 a bundle folder is either complete or absent, and an existing version is never overwritten.
 
 Size options: ``quantize`` stores the heads' Gemm/MatMul weights as int8, one scale per output
-channel, dequantised in the graph (``int8_weights``; about a quarter of the size);
+channel, dequantised in the graph (``int8_weights``; about a quarter of the size), both heads or
+only those of ``quantized_heads``;
 ``graph_float16`` stores the graph's vertex, correspondence and displacement arrays as float16.
 With either, the unchanged export is evaluated first and ``manifest.size_options`` records both
 sets of metrics, their relative changes and whether all stay within 1 %.
@@ -133,11 +134,15 @@ def int8_weights(model: Any) -> Any:
     return model
 
 
-def quantize_heads(folder: Path) -> None:
-    """Replace classifier.onnx and regressor.onnx in ``folder`` by their ``int8_weights`` form."""
+#: the heads that ``quantize`` may store as int8
+HEADS = ("classifier", "regressor")
+
+
+def quantize_heads(folder: Path, heads: tuple[str, ...] = HEADS) -> None:
+    """Replace the ``heads`` (classifier.onnx, regressor.onnx) in ``folder`` by their ``int8_weights`` form."""
     import onnx
 
-    for name in ("classifier.onnx", "regressor.onnx"):
+    for name in (f"{h}.onnx" for h in heads):
         src = folder / name
         tmp = folder / f".{name}.int8"
         onnx.save(int8_weights(onnx.load(src)), tmp)
@@ -253,6 +258,7 @@ def _source(source: Path, setup: str) -> _Source:
 
 def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: Path | None = None,
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
+                  quantized_heads: tuple[str, ...] = HEADS,
                   settings: Any = None, progress: bool = True, setup: str = "final",
                   blend_gain: float | None = None, mirror: bool = True) -> tuple[Path, Any]:
     """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
@@ -273,6 +279,8 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     from training.evaluate import EvalSettings, evaluate_bundle
 
     settings = settings or EvalSettings()
+    if not quantized_heads or set(quantized_heads) - set(HEADS):
+        raise ExportError(f"quantized heads must be some of {', '.join(HEADS)}, got {list(quantized_heads)}")
     if blend_gain is not None and not 0.0 <= blend_gain <= 1.0:
         raise ExportError(f"blend gain must be in [0, 1], got {blend_gain}")
     src = _source(source, setup)
@@ -298,6 +306,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
         options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
         if quantize:
             options["quantize_kind"] = QUANTIZE_KIND
+            options["quantized_heads"] = list(quantized_heads)
         blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
 
         def finish(metrics: dict[str, Any]) -> None:
@@ -318,7 +327,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
         if quantize or graph_float16:
             reference = evaluation.metrics
             if quantize:
-                quantize_heads(staging)
+                quantize_heads(staging, quantized_heads)
             if graph_float16:
                 graph_to_float16(graph_path, staging / "graph.npz")
             finish({})

@@ -114,6 +114,7 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
     gain = blend_gain if blend_gain is not None else args.blend_gain
     bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=version or args.version,
                                        quantize=args.quantize and size_options,
+                                       quantized_heads=tuple(args.quantize_heads),
                                        graph_float16=args.graph_float16 and size_options,
                                        settings=_eval_settings(args, default_limit), progress=not args.no_progress,
                                        setup=setup, blend_gain=gain,
@@ -255,6 +256,10 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--version", default=None, help="bundle version label (default: UTC date and time)")
     p.add_argument("--quantize", action="store_true",
                    help="store the heads' Gemm/MatMul weights as int8 (one scale per output channel)")
+    p.add_argument("--quantize-heads", nargs="+", choices=("classifier", "regressor"),
+                   default=["classifier", "regressor"],
+                   help="the heads --quantize stores as int8 (default both; a float32 classifier keeps every "
+                        "predicted node)")
     p.add_argument("--graph-float16", action="store_true", help="store the graph's float arrays as float16")
     p.add_argument("--blend-gain", type=float, default=None,
                    help="the bundle's blend gain in [0, 1] (1: the paper's blend; default: picked on fresh samples)")

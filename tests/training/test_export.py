@@ -196,3 +196,16 @@ def test_a_mirror_bundle_evaluates_the_mean_of_both_views(tmp_path):
     for key in ("logits", "kappa"):
         np.testing.assert_allclose(both[key], (plain[key] + flipped[key]) / 2, rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(both["cae_se"], plain["cae_se"], rtol=1e-6)  # the CAE's error of the image itself
+
+
+def test_quantize_can_keep_the_classifier_float32(tmp_path):
+    plain = S.tiny_bundle()
+    bundle, evaluation = export_bundle(plain, tmp_path, version="regressor-only", quantize=True,
+                                       quantized_heads=("regressor",),
+                                       settings=EvalSettings(n_points=1000, geometry_limit=4), progress=False)
+    assert (bundle / "classifier.onnx").read_bytes() == (plain / "classifier.onnx").read_bytes()
+    assert (bundle / "regressor.onnx").stat().st_size < 0.35 * (plain / "regressor.onnx").stat().st_size
+    opts = evaluation.manifest["size_options"]
+    assert opts["quantized_heads"] == ["regressor"] and opts["relative_change"]["accuracy"] == 0
+    with pytest.raises(ExportError, match="quantized heads"):
+        export_bundle(plain, tmp_path, version="none", quantize=True, quantized_heads=("decoder",), progress=False)
