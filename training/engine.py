@@ -39,7 +39,7 @@ def image_batch(images: np.ndarray, idx: torch.Tensor, flip: torch.Tensor | None
     if flip is not None and bool(flip.any()):
         batch = batch.copy()
         rows = flip.numpy()
-        batch[rows] = batch[rows][:, :, ::-1]
+        batch[rows] = mirrored(batch[rows])
     return torch.from_numpy(to_network_input(batch))
 
 

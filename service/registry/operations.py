@@ -296,14 +296,12 @@ class ModelRegistry:
             empty = repo.count_versions(s) == 0
             if not empty and not updates:
                 return []
-            deleted = repo.deleted_versions(s)
+            skip = repo.deleted_versions(s) | {(c.name, v.label) for c in repo.list_categories(s) for v in c.versions}
         newest: dict[str, tuple[datetime, str]] = {}
         for folder in shipped_bundles(models_dir):
             try:
                 manifest = read_manifest(folder)
-                with self.sessions() as s:
-                    held = repo.get_version(s, category=manifest.category, version=manifest.version) is not None
-                if held or (manifest.category, manifest.version) in deleted:
+                if (manifest.category, manifest.version) in skip:  # held, or deleted by an admin
                     continue
                 record = self.register_folder(folder, actor=actor)
             except Image2MeshError as e:
