@@ -501,6 +501,14 @@ def _finetune_note(cfg: dict[str, Any], log: dict[str, Any], setup: str) -> str:
             f"losses{'' if minutes is None else f', {minutes:.1f} min'}), not in the times above")
 
 
+def _render_size(evaluation: Evaluation) -> str:
+    """", rendered at W x H" from the data set's manifest ("" where it is not at hand)."""
+    render = (evaluation.test.manifest if evaluation.test is not None else {}).get("render") or {}
+    if not render.get("width") or not render.get("height"):
+        return ""
+    return f" rendered at {render['width']} x {render['height']}"
+
+
 def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | None,
                     compare: list[Path] | None = None) -> str:
     """The text of report.md (``compare``: other bundles whose metrics to show beside these)."""
@@ -513,8 +521,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
             _minutes(log, "classifier"), m["kappa_mse"], _minutes(log, "regressor"), m["dist3d"], m["iou"])
     lines = [f"# Image2Mesh evaluation: {category}, bundle {version}", "",
              f"Bundle `{evaluation.bundle}`; preset `{tr.get('preset')}`, seed {tr.get('seed')}; data set "
-             f"`{evaluation.data_dir}`: {tr.get('data_size')} samples, {m['n_test']} in the test split, "
-             f"K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
+             f"`{evaluation.data_dir}`: {tr.get('data_size')} samples{_render_size(evaluation)}, {m['n_test']} in "
+             f"the test split, K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
              "`service.geometry.reconstruct` (the service's path); meshes measured on "
              f"{m['n_geometry']} of the {m['n_test']} test samples.", "",
              "## Table 1", "", _HEADER, _row(f"**{category} (ours)**", ours)]
