@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from service.geometry.graph import load_graph
+from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from training import metrics as M
 from training.data import sampler
@@ -34,18 +34,25 @@ SAMPLES = 100
 N_POINTS = 5000
 
 
-def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SAMPLES,
-              gains: tuple[float, ...] = GAINS) -> dict[str, Any]:
-    """``{"gain", "gains", "dist3d", "samples", "first_id"}``: the gain with the lowest mean dist_3D
-    over ``samples`` fresh draws (ties: the larger gain, nearer the paper), and each gain's mean."""
-    model = OnnxBundle(bundle)
+def fresh_draws(data_dir: Path, gt_graph: Path, ids: np.ndarray) -> tuple[CategoryGraph, list[tuple]]:
+    """(the ground-truth graph, ``render_sample`` of each id) drawn like the data set's own samples
+    (its manifest's settings, graph and displacement prior)."""
     manifest = json.loads((Path(data_dir) / "manifest.json").read_text())
     settings = settings_from_manifest(manifest)
     graph = load_graph(gt_graph)
     prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
     distances = node_distances(graph, settings)
+    return graph, [render_sample(graph, prior, settings, int(i), distances) for i in ids]
+
+
+def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SAMPLES,
+              gains: tuple[float, ...] = GAINS) -> dict[str, Any]:
+    """``{"gain", "gains", "dist3d", "samples", "first_id"}``: the gain with the lowest mean dist_3D
+    over ``samples`` fresh draws (ties: the larger gain, nearer the paper), and each gain's mean.
+    The bundle's node shrink gains (``training.node_gains``), if it has them, apply throughout."""
+    model = OnnxBundle(bundle)
     ids = FIRST_ID + np.arange(samples)
-    drawn = [render_sample(graph, prior, settings, int(i), distances) for i in ids]
+    graph, drawn = fresh_draws(data_dir, gt_graph, ids)
     out = model.infer(np.stack([d[2] for d in drawn]))
     predicted = out["logits"].argmax(axis=1)
     dist = np.zeros((samples, len(gains)))
@@ -53,8 +60,9 @@ def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SA
         rng = np.random.default_rng([int(ids[r]), 0xB1E])
         truth = reconstruct(graph, int(node), kappa)
         target = M.prepare_target(truth.final, truth.faces, n_points=N_POINTS, rng=rng, solid=False)
+        c = int(predicted[r])
         for k, g in enumerate(gains):
-            pred = reconstruct(model.graph, int(predicted[r]), out["kappa"][r].astype(np.float64), g)
+            pred = reconstruct(model.graph, c, out["kappa"][r].astype(np.float64), g, model.shrink(c))
             dist[r, k] = M.dist3d(pred.final, pred.faces, target, rng=np.random.default_rng([int(ids[r]), k]))
     means = dist.mean(axis=0)
     best = max(range(len(gains)), key=lambda k: (-round(float(means[k]), 7), gains[k]))

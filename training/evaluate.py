@@ -2,7 +2,9 @@
 
 Inference goes through the bundle's ONNX files in onnxruntime and the NumPy
 ``service.geometry.reconstruct`` (no torch, no training code): node ``c = argmax(logits)``,
-then ``reconstruct(graph, c, kappa)`` whose three stages are the three methods compared,
+then ``reconstruct(graph, c, kappa, blend gain, node c's shrink gain)`` whose three stages are
+the three methods compared (with node shrink gains, ``service.geometry.blend``, both deforming
+stages start from the shrunk kappa),
 
 - ``template``: node c undeformed (the paper's "selected model"),
 - ``template_ffd``: node c with the predicted symmetric FFD (alphas one-hot),
@@ -62,6 +64,7 @@ class EvalSettings:
     batch_size: int = 64
     seed: int = 0
     calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.blend_gain)
+    node_gain_draws: int = 30  # fresh draws a node that export fits the node shrink gains on (training.node_gains)
 
 
 def write_json(path: Path, obj: Any) -> Path:
@@ -92,8 +95,15 @@ class OnnxBundle:
                 raise EvaluationError(f"{self.folder}: no {name}.onnx")
         self.graph: CategoryGraph = load_graph(self.folder / "graph.npz")
         self.blend_gain = float((self.manifest.get("blend") or {}).get("gain", 1.0))  # service.geometry.blend
+        #: the node shrink gains (``service.geometry.blend.shrink_kappa``), all 1 when the bundle has none
+        gains = (self.manifest.get("shrink") or {}).get("node_gains")
+        self.node_gains = np.ones(self.graph.n_nodes) if gains is None else np.asarray(gains, np.float64)
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
         self.mirror = bool((self.manifest.get("inference") or {}).get("mirror", False))
+
+    def shrink(self, node: int) -> float:
+        """The node shrink gain of node ``node``."""
+        return float(self.node_gains[int(node)])
 
     def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
         """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) of
@@ -147,7 +157,8 @@ def _measure(j: int) -> np.ndarray:
     rng = np.random.default_rng([s.seed, int(g["sample_id"][j])])
     truth = reconstruct(g["gt_graph"], int(g["index"][j]), g["kappa"][j])
     target = M.prepare_target(truth.final, truth.faces, n_points=s.n_points, grid=s.grid, rng=rng)
-    pred = reconstruct(g["graph"], int(g["predicted"][j]), g["kappa_pred"][j], g["gain"])
+    c = int(g["predicted"][j])
+    pred = reconstruct(g["graph"], c, g["kappa_pred"][j], g["gain"], float(g["node_gains"][c]))
     out = [M.compare(v, pred.faces, target, rng=rng) for v in (pred.template, pred.ffd, pred.final)]
     return np.array([d for d, _ in out] + [i for _, i in out])
 
@@ -233,6 +244,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
         chosen = np.sort(rng.choice(n, settings.geometry_limit, replace=False))
     _GEOMETRY.update(settings=settings, sample_id=test.sample_id, index=test.index, kappa=test.kappa.astype(np.float64),
                      predicted=predicted, kappa_pred=kappa_pred, graph=model.graph, gain=model.blend_gain,
+                     node_gains=model.node_gains,
                      gt_graph=model.graph if graph_path == bundle / "graph.npz" else load_graph(graph_path))
     try:
         measured = _measure_all(chosen, settings.workers, progress)
@@ -374,7 +386,8 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     kappa = model.infer(test.images[order])["kappa"]
     fig, axes = plt.subplots(len(order), 5, figsize=(10, 2.1 * len(order)), squeeze=False)
     for r, (j, bad) in enumerate(zip(order, failed, strict=True)):
-        pred = reconstruct(graph, int(s["predicted"][j]), kappa[r], model.blend_gain)
+        c = int(s["predicted"][j])
+        pred = reconstruct(graph, c, kappa[r], model.blend_gain, model.shrink(c))
         truth = reconstruct(gt_graph, int(test.index[j]), test.kappa[j])
         view = View(*(float(v) for v in test.view[j]))
         panels = [test.images[j]] + [
@@ -399,6 +412,27 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path
+
+
+def _shrink_section(manifest: dict[str, Any]) -> list[str]:
+    shrink = manifest.get("shrink") or {}
+    gains, cal = shrink.get("node_gains"), shrink.get("calibration")
+    if gains is None:
+        return []
+    text = ["## Node shrink gains", "",
+            "Beyond the paper (`service.geometry.blend`): before the reconstruction, kappa moves towards the selected "
+            "node's bare kappa (dP 0, alpha one-hot) by that node's gain s_c (1: the regressed kappa, 0: the template "
+            "itself). Both the template + FFD and the full method above start from the shrunk kappa."]
+    if cal:
+        dp = cal.get("dp_mse", {})
+        text[-1] += (f" Export fitted s_c by least squares on dP over {cal['samples']} fresh samples (ids from "
+                     f"{cal['first_id']}, outside both splits; index accuracy on them "
+                     f"{100 * cal['accuracy']:.1f} %), on the draws of node c classified as c; a node with fewer than "
+                     f"{cal['min_samples']} keeps 1. dP MSE on those draws: {dp.get('regressed', float('nan')):.3g} as "
+                     f"regressed, {dp.get('shrunk', float('nan')):.3g} shrunk.")
+    text += ["", "| c | " + " | ".join(str(c) for c in range(len(gains))) + " |",
+             "|---|" + "---|" * len(gains), "| s_c | " + " | ".join(f"{g:.2f}" for g in gains) + " |", ""]
+    return text
 
 
 def _blend_section(manifest: dict[str, Any]) -> list[str]:
@@ -543,6 +577,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
     names = {"template": "template only (node c undeformed)", "template_ffd": "template + FFD (alpha one-hot)",
              "full": f"**full method** (FFD + blend, gain {m.get('blend_gain', 1.0):g})"}
+    if (man.get("shrink") or {}).get("node_gains") is not None:
+        names = {k: v if k == "template" else v.replace(")", ", node shrink gains)", 1) for k, v in names.items()}
     for method in METHODS:
         mean = m["baselines"][method] if method != "full" else {"dist3d": m["dist3d"], "iou": m["iou"]}
         med = m["median"][method]
@@ -551,7 +587,7 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     beats = m["full_beats_baselines"]
     lines += ["", f"Full method better than both baselines on dist_3D: **{'yes' if beats['dist3d'] else 'no'}**, "
               f"on IoU: **{'yes' if beats['iou'] else 'no'}**. Index accuracy {100 * m['accuracy']:.2f} %.", "",
-              *_blend_section(man), "## Size options", "", *_size_section(man)]
+              *_shrink_section(man), *_blend_section(man), "## Size options", "", *_size_section(man)]
     if compare:
         lines += ["## Options compared", "", "Each bundle's own evaluation (its manifest), on the same test "
                   "split when the notes below say nothing.", "", *compare_section(evaluation, compare)]

@@ -160,7 +160,7 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
               source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None,
-              mirror: bool = False) -> dict[str, Any]:
+              mirror: bool = False, shrink: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -190,6 +190,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "size_options": options,
         "blend": blend or {"gain": 1.0, "calibration": None},
         "inference": {"mirror": bool(mirror)},
+        "shrink": shrink or {"node_gains": None, "calibration": None},
     }
 
 
@@ -260,7 +261,8 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
                   version: str | None = None, quantize: bool = False, graph_float16: bool = False,
                   quantized_heads: tuple[str, ...] = HEADS,
                   settings: Any = None, progress: bool = True, setup: str = "final",
-                  blend_gain: float | None = None, mirror: bool = True) -> tuple[Path, Any]:
+                  blend_gain: float | None = None, mirror: bool = True,
+                  node_gains: bool = True) -> tuple[Path, Any]:
     """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
     source : a run folder of ``training.train``, or a bundle exported without size options (its
@@ -273,8 +275,10 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     blend_gain : the bundle's blend gain (``service.geometry.blend``); None picks it on fresh
     samples (``training.blend_gain``), 1.0 is the paper's blend.
     mirror : whether the bundle averages each image's answers with its mirror image's
-    (``service.inference.model``; False is the paper's single pass). The blend gain is picked and
-    the bundle evaluated the way it will be served.
+    (``service.inference.model``; False is the paper's single pass). node_gains : whether to fit
+    per-node shrink gains on fresh samples (``training.node_gains``; False keeps the regressed
+    kappa, as the paper does). The node gains are fitted first, then the blend gain is picked with
+    them, and the bundle evaluated the way it will be served.
     """
     from training.evaluate import EvalSettings, evaluate_bundle
 
@@ -308,15 +312,21 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             options["quantize_kind"] = QUANTIZE_KIND
             options["quantized_heads"] = list(quantized_heads)
         blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
+        shrink: dict[str, Any] = {"node_gains": None, "calibration": None}
 
         def finish(metrics: dict[str, Any]) -> None:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
                                                             options=options, setup=setup, source=src.origin,
-                                                            blend=blend, mirror=mirror))
+                                                            blend=blend, mirror=mirror, shrink=shrink))
 
         finish({})
+        if node_gains:  # fitted on fresh samples through the files just written
+            from training.node_gains import calibrate as fit_node_gains
+
+            shrink = fit_node_gains(staging, data_dir, graph_path, samples_per_node=settings.node_gain_draws)
+            finish({})
         if blend_gain is None:  # picked on fresh samples through the files just written
             from training.blend_gain import calibrate
 

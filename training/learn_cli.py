@@ -106,7 +106,8 @@ def cmd_train(args: argparse.Namespace) -> int:
 def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, graph: Path | None,
             report: Path | None, default_limit: int | None = None, *, setup: str = "final",
             compare: list[Path] | None = None, version: str | None = None, size_options: bool = True,
-            blend_gain: float | None = None, mirror: bool | None = None) -> Path:
+            blend_gain: float | None = None, mirror: bool | None = None,
+            node_gains: bool | None = None) -> Path:
     from training.evaluate import write_report
     from training.export import export_bundle
 
@@ -118,7 +119,8 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
                                        graph_float16=args.graph_float16 and size_options,
                                        settings=_eval_settings(args, default_limit), progress=not args.no_progress,
                                        setup=setup, blend_gain=gain,
-                                       mirror=args.mirror if mirror is None else mirror)
+                                       mirror=args.mirror if mirror is None else mirror,
+                                       node_gains=args.node_gains if node_gains is None else node_gains)
     print(f"export: {bundle} ({sum(p.stat().st_size for p in bundle.iterdir()) / 2**20:.1f} MiB, "
           f"{time.perf_counter() - t0:.0f} s); {_summary_metrics(evaluation.metrics)}")
     opts = evaluation.manifest.get("size_options", {})
@@ -213,7 +215,8 @@ def cmd_build(args: argparse.Namespace) -> int:
 
         paper = _export(args, out / "run", out / "paper_models", out / "data", graph, None, p.geometry_limit,
                         setup="paper", version=f"{args.version or default_version()}-paper",
-                        size_options=False, blend_gain=1.0, mirror=False)  # the paper's path; never shipped
+                        size_options=False, blend_gain=1.0, mirror=False,
+                        node_gains=False)  # the paper's path; never shipped
         compare = [paper]
     bundle = _export(args, out / "run", out / "models", out / "data", graph, out / "report", p.geometry_limit,
                      compare=compare)
@@ -266,6 +269,9 @@ def _export_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--no-mirror", dest="mirror", action="store_false",
                    help="serve each image in one pass, as the paper does (default: average its answers with its "
                         "left-right mirror image's)")
+    p.add_argument("--no-node-gains", dest="node_gains", action="store_false",
+                   help="serve the regressed kappa as it is, as the paper does (default: shrink it towards the "
+                        "selected node by a gain fitted per node on fresh samples)")
 
 
 def _eval_options(p: argparse.ArgumentParser) -> None:

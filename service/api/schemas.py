@@ -84,6 +84,8 @@ class ReconstructionPublic(BaseModel):
     ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order")
     alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:])")
     blend_gain: float = Field(1.0, description="the bundle's blend gain in [0, 1] (1: the paper's blend)")
+    node_gain: float = Field(1.0, description="the bundle's node shrink gain of node c in [0, 1] (manifest "
+                                              "shrink.node_gains; 1: kappa as regressed, 0: the template itself)")
     mirror: bool = Field(False, description="whether the answer averages the image's and its mirror image's "
                                             "(the bundle's inference.mirror)")
     background: str = Field(description="what background removal did: none, white-border, grabcut, ...")

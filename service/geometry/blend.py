@@ -28,6 +28,18 @@ neighbours. Blending by them in full pulls thin parts (a bicycle's tubes) toward
 several neighbours, between positions none of them has. Export picks g per bundle on fresh
 synthetic samples (``training.export``): on 120 bicycle test samples g = 0.5 gave IoU 0.876
 against 0.870 at g = 1 and 0.872 for the FFD alone.
+
+Node shrink (beyond the paper; a bundle's ``manifest.shrink.node_gains``, default all 1). Before
+the reconstruction, kappa moves towards node c's bare kappa (dP = 0, alpha = one-hot(c)) by c's
+gain s_c in [0, 1]: ``bare + s_c (kappa - bare)`` (``shrink_kappa``); 1 keeps the regressor's
+kappa, 0 gives the template itself. The data sampler shrinks a draw towards its bare node the
+same way until its mesh is nearest to c (``training.data.sampler``), so for nodes whose family
+is dense every deformation crosses into another node's territory and nearly all their samples
+are bare: on the built-in bus set 37 % of the samples have dP = 0, all of them from 11 of the 30
+nodes. A regressor trained by MSE still predicts some deformation for them, which moves the
+template away from the ground truth. Export fits s_c per node on fresh samples
+(``training.node_gains``): on 250 further fresh bus samples IoU went from 0.9437 (template and
+full method alike) to 0.9516, dist_3D from 0.00462 to 0.00411.
 """
 from __future__ import annotations
 
@@ -50,6 +62,19 @@ def unpack_kappa(kappa: np.ndarray, n_nodes: int) -> tuple[np.ndarray, np.ndarra
     if kappa.shape != (N_DP + n_nodes,):
         raise ValueError(f"kappa has {kappa.size} values, want 96 + K = {N_DP + n_nodes}")
     return kappa[:N_DP].reshape(N_FREE, 3), kappa[N_DP:]
+
+
+def shrink_kappa(kappa: np.ndarray, node: int, shrink: float) -> np.ndarray:
+    """(96 + K,) float64 ``bare + shrink (kappa - bare)``, bare = (dP 0, alpha one-hot(node));
+    shrink in [0, 1] (module docstring)."""
+    if not 0.0 <= shrink <= 1.0:
+        raise ValueError(f"node shrink gain must be in [0, 1], got {shrink}")
+    kappa = np.asarray(kappa, np.float64).ravel()
+    if shrink == 1.0:
+        return kappa
+    bare = np.zeros_like(kappa)
+    bare[N_DP + int(node)] = 1.0
+    return bare + shrink * (kappa - bare)
 
 
 def blend_weights(alphas: np.ndarray, node: int, neighbours: np.ndarray,

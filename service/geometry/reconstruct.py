@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .blend import blend, blend_weights, unpack_kappa
+from .blend import blend, blend_weights, shrink_kappa, unpack_kappa
 from .ffd import deform
 from .graph import CategoryGraph, GraphError
 
@@ -29,15 +29,20 @@ class Reconstruction:
     node_weight: float  # normalised a_c
 
 
-def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float = 1.0) -> Reconstruction:
+def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float = 1.0,
+                shrink: float = 1.0) -> Reconstruction:
     """Reconstruct from node index ``node`` and kappa (96 + K,); raises GraphError on a bad index.
 
     gain : the blend gain of ``service.geometry.blend`` (1: the paper's blend; training targets
-    always use 1, a served bundle its manifest's ``blend.gain``)."""
+    always use 1, a served bundle its manifest's ``blend.gain``). shrink : the node shrink gain of
+    ``service.geometry.blend`` (``shrink_kappa``; 1: kappa as given, a served bundle its
+    manifest's ``shrink.node_gains[node]``)."""
     if not 0 <= int(node) < graph.n_nodes:
         raise GraphError(f"node index {node} outside 0..{graph.n_nodes - 1}")
     node = int(node)
-    dP, alphas = unpack_kappa(kappa, graph.n_nodes)
+    dP, alphas = unpack_kappa(kappa, graph.n_nodes)  # checks the length first
+    if shrink != 1.0:
+        dP, alphas = unpack_kappa(shrink_kappa(kappa, node, shrink), graph.n_nodes)
     n = graph.nodes[node]
     s_ffd = deform(graph.bernstein(node), n.lattice, dP)
     a_c, weights = blend_weights(alphas, node, graph.neighbors[node], gain)

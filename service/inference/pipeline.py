@@ -96,7 +96,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
     watch.lap("regressor")
     prediction = Prediction(logits=logits, kappa=kappa)
-    mesh = reconstruct(model.graph, prediction.node, kappa, model.manifest.blend.gain)
+    mesh = reconstruct(model.graph, prediction.node, kappa, model.manifest.blend.gain,
+                       model.manifest.shrink.gain(prediction.node))
     watch.lap("geometry")
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
                              timings_ms=watch.timings_ms)
@@ -133,6 +134,7 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
         "ffd_displacements": np.round(p.kappa[:96].astype(np.float64).reshape(32, 3), 7).tolist(),
         "alphas": np.round(p.kappa[96:].astype(np.float64), 7).tolist(),
         "blend_gain": result.model.manifest.blend.gain,
+        "node_gain": result.model.manifest.shrink.gain(p.node),
         "mirror": result.model.mirror,
         "background": result.background,
         "timings_ms": {},

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from service.errors import GraphError, InvalidBundle
 from service.geometry.blend import N_DP
@@ -85,6 +85,23 @@ class BlendSpec(_Open):
     gain: float = Field(default=1.0, ge=0, le=1)  # service.geometry.blend's blend gain
 
 
+class ShrinkSpec(_Open):
+    #: per node c, the gain s_c in [0, 1] that kappa is moved towards c's bare kappa by
+    #: (``service.geometry.blend.shrink_kappa``); absent means all 1, kappa as regressed
+    node_gains: list[float] | None = None
+
+    @field_validator("node_gains")
+    @classmethod
+    def _gains(cls, gains: list[float] | None) -> list[float] | None:
+        if gains is not None and not all(0.0 <= g <= 1.0 for g in gains):
+            raise ValueError("node gains must all be in [0, 1]")
+        return gains
+
+    def gain(self, node: int) -> float:
+        """s_c of node ``node`` (1 without node gains)."""
+        return 1.0 if self.node_gains is None else float(self.node_gains[int(node)])
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
@@ -106,6 +123,7 @@ class BundleManifest(_Open):
     software: dict[str, Any]
     blend: BlendSpec = Field(default_factory=BlendSpec)  # optional: absent means gain 1, the paper's blend
     inference: InferenceSpec = Field(default_factory=InferenceSpec)  # optional: absent means one pass
+    shrink: ShrinkSpec = Field(default_factory=ShrinkSpec)  # optional: absent means no node shrink
 
     @field_validator("category", "version")
     @classmethod
@@ -126,6 +144,13 @@ class BundleManifest(_Open):
         if missing:
             raise ValueError(f"lacks {', '.join(missing)}")
         return files
+
+    @model_validator(mode="after")
+    def _one_gain_a_node(self) -> BundleManifest:
+        gains = self.shrink.node_gains
+        if gains is not None and len(gains) != self.graph.nodes:
+            raise ValueError(f"shrink.node_gains has {len(gains)} values for {self.graph.nodes} graph nodes")
+        return self
 
     @property
     def n_nodes(self) -> int:
@@ -258,7 +283,8 @@ def smoke_inference(folder: Path, manifest: BundleManifest) -> list[str]:
             problems.append(f"smoke inference: {name} is not finite")
     if problems:
         return problems
-    mesh = reconstruct(load_graph(folder / GRAPH), int(np.argmax(logits[0])), kappa[0], manifest.blend.gain)
+    node = int(np.argmax(logits[0]))
+    mesh = reconstruct(load_graph(folder / GRAPH), node, kappa[0], manifest.blend.gain, manifest.shrink.gain(node))
     if not np.isfinite(mesh.final).all():
         problems.append("smoke inference: the reconstructed mesh is not finite")
     return problems

@@ -54,6 +54,7 @@ def test_report_files(evaluation, tmp_path):
     assert json.loads(paths["metrics"].read_text())["accuracy"] == evaluation.metrics["accuracy"]
     text = paths["report"].read_text()
     assert "samples rendered at 256 x 192, 12 in the test split" in text
+    assert "## Node shrink gains" in text and "| s_c |" in text and "node shrink gains)" in text
     assert "## Table 1" in text and "car (paper)" in text and "92.13" in text and "template + FFD" in text
     assert "![qualitative results](figure.png)" in text and "![training curves](curves.png)" in text
     assert paths["figure"].stat().st_size > 20_000 and paths["curves"].stat().st_size > 10_000

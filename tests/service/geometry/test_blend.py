@@ -149,3 +149,32 @@ def test_a_blend_gain_outside_0_1_is_refused():
     g = random_graph()
     with pytest.raises(ValueError, match="gain"):
         reconstruct(g, 0, np.zeros(96 + g.n_nodes), 1.5)
+
+
+@settings(max_examples=20, deadline=None)
+@given(st.integers(0, 4), st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+def test_the_node_shrink_moves_kappa_towards_the_bare_node(node, shrink, seed):
+    g = random_graph()
+    rng = np.random.default_rng(seed)
+    kappa = blend.pack_kappa(rng.uniform(-0.1, 0.1, (32, 3)), rng.uniform(0, 1, g.n_nodes))
+    shrunk = blend.shrink_kappa(kappa, node, shrink)
+    dP, alphas = blend.unpack_kappa(shrunk, g.n_nodes)
+    np.testing.assert_allclose(dP, shrink * kappa[:96].reshape(32, 3), atol=1e-15)
+    bare = np.eye(g.n_nodes)[node]
+    np.testing.assert_allclose(alphas, bare + shrink * (kappa[96:] - bare), atol=1e-15)
+    part = reconstruct(g, node, kappa, 0.5, shrink)
+    np.testing.assert_allclose(part.final, reconstruct(g, node, shrunk, 0.5).final, atol=1e-12)
+
+
+def test_node_shrink_0_gives_the_template_and_1_the_kappa_as_given():
+    g = random_graph()
+    rng = np.random.default_rng(3)
+    kappa = blend.pack_kappa(rng.uniform(-0.1, 0.1, (32, 3)), rng.uniform(0, 1, g.n_nodes))
+    bare = reconstruct(g, 2, kappa, 1.0, 0.0)
+    np.testing.assert_allclose(bare.final, g.nodes[2].vertices, atol=1e-12)
+    np.testing.assert_allclose(bare.ffd, g.nodes[2].vertices, atol=1e-12)
+    np.testing.assert_array_equal(reconstruct(g, 2, kappa, 1.0, 1.0).final, reconstruct(g, 2, kappa).final)
+    with pytest.raises(ValueError, match="shrink"):
+        reconstruct(g, 0, kappa, 1.0, -0.1)
+    with pytest.raises(ValueError, match="96"):
+        reconstruct(g, 0, np.zeros(5), 1.0, 0.5)

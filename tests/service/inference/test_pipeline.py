@@ -122,3 +122,22 @@ def test_cuda_falls_back_to_the_cpu_where_there_is_none(bundle_cache):
         pytest.skip("this machine has CUDA")
     assert providers(SessionConfig(cuda=True)) == [CPU]
     assert load_model(bundle_cache("car", "1"), SessionConfig(cuda=True)).providers == [CPU]
+
+
+def test_node_shrink_gains_are_applied_to_the_selected_node(bundle_cache, tmp_path):
+    import shutil
+
+    folder = shutil.copytree(bundle_cache("car", "1"), tmp_path / "shrink")
+    plain = load_model(bundle_cache("car", "1"), SessionConfig())
+    base = reconstruct_image(plain, encode(drawn_gray()), background="none", limits=LIMITS)
+    c = base.prediction.node
+    assert not np.allclose(base.mesh.final, base.mesh.template)
+    gains = [1.0, 1.0, 1.0]
+    gains[c] = 0.0
+    write_manifest(folder, "car", "1", 3, shrink={"node_gains": gains})
+    shrunk = reconstruct_image(load_model(folder, SessionConfig()), encode(drawn_gray()), background="none",
+                               limits=LIMITS)
+    np.testing.assert_allclose(shrunk.prediction.kappa, base.prediction.kappa)  # the regressed kappa, reported
+    np.testing.assert_allclose(shrunk.mesh.final, base.mesh.template, atol=1e-9)  # gain 0: the template itself
+    assert result_json(shrunk, stages=False)["node_gain"] == 0.0
+    assert result_json(base, stages=False)["node_gain"] == 1.0

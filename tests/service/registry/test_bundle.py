@@ -67,6 +67,8 @@ def test_no_manifest_or_not_json(bundle):
     ("files", {}, "files"),
     ("created_at", "yesterday", "created_at"),
     ("blend", {"gain": 1.5}, "blend.gain"),
+    ("shrink", {"node_gains": [1.0, 0.5, 1.2]}, "shrink.node_gains"),
+    ("shrink", {"node_gains": [1.0, 0.5]}, "2 values for 3 graph nodes"),
 ])
 def test_manifest_fields_are_checked(bundle, field, value, says):
     edit_manifest(bundle, **{field: value})
