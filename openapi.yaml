@@ -962,6 +962,12 @@ components:
           title: Blend Gain
           description: 'the bundle''s blend gain in [0, 1] (1: the paper''s blend)'
           default: 1.0
+        node_gain:
+          type: number
+          title: Node Gain
+          description: 'the bundle''s node shrink gain of node c in [0, 1] (manifest shrink.node_gains;
+            1: kappa as regressed, 0: the template itself)'
+          default: 1.0
         mirror:
           type: boolean
           title: Mirror
