@@ -133,8 +133,23 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
     return bundle
 
 
+def _recorded_limit(source: Path) -> int | None:
+    """The geometry limit of the build preset a run (config.json) or bundle (manifest.json) was made
+    with, so that exporting or evaluating it again measures as many meshes as its build did."""
+    try:
+        if (Path(source) / "config.json").is_file():
+            preset = json.loads((Path(source) / "config.json").read_text())["train"]["preset"]
+        else:
+            preset = json.loads((Path(source) / "manifest.json").read_text())["training"]["preset"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
+    known = BUILD_PRESETS.get(preset)
+    return known.geometry_limit if known else None
+
+
 def cmd_export(args: argparse.Namespace) -> int:
-    _export(args, args.run, args.out, args.data, args.graph, args.report, setup=args.setup, compare=args.compare)
+    _export(args, args.run, args.out, args.data, args.graph, args.report, _recorded_limit(args.run),
+            setup=args.setup, compare=args.compare)
     return 0
 
 
@@ -142,7 +157,8 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     from training.evaluate import evaluate_bundle, write_report
 
     t0 = time.perf_counter()
-    evaluation = evaluate_bundle(args.bundle, args.data, gt_graph=args.graph, settings=_eval_settings(args),
+    evaluation = evaluate_bundle(args.bundle, args.data, gt_graph=args.graph,
+                                 settings=_eval_settings(args, _recorded_limit(args.bundle)),
                                  progress=not args.no_progress)
     m = evaluation.manifest
     report = args.report or Path("report") / f"{m.get('category')}-{m.get('version')}"
@@ -276,7 +292,8 @@ def _export_options(p: argparse.ArgumentParser) -> None:
 
 def _eval_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--geometry-limit", type=int, default=None,
-                   help="measure meshes on at most this many test samples (0: all; the other metrics use all)")
+                   help="measure meshes on at most this many test samples (0: all; the other metrics use all; "
+                        "default: the build preset's, 300 for standard, 40 for fast)")
     p.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
     p.add_argument("--figure-rows", type=int, default=6, help="test samples in the report's figure")
     p.add_argument("--no-progress", action="store_true")

@@ -76,3 +76,12 @@ def test_build_runs_the_whole_pipeline(tmp_path, capsys):
 def test_build_of_an_unknown_category_without_meshes(tmp_path, capsys):
     assert main(["build", "spaceship", "--out", str(tmp_path)]) == 2
     assert "--meshes" in capsys.readouterr().err
+
+
+def test_export_and_evaluate_measure_as_many_meshes_as_the_build_preset(tmp_path):
+    fast = learn_cli.BUILD_PRESETS["fast"].geometry_limit
+    assert learn_cli._recorded_limit(S.tiny_run()) == fast  # a run's config.json
+    assert learn_cli._recorded_limit(S.tiny_bundle()) == fast  # a bundle's manifest.json
+    assert learn_cli._recorded_limit(tmp_path) is None  # neither: all of them
+    (tmp_path / "manifest.json").write_text(json.dumps({"training": {"preset": "unknown"}}))
+    assert learn_cli._recorded_limit(tmp_path) is None
