@@ -950,13 +950,14 @@ components:
             type: array
           type: array
           title: Ffd Displacements
-          description: dP, 32 x 3, in the free control points' order
+          description: dP, 32 x 3, in the free control points' order, as regressed (before the node shrink
+            of node_gain)
         alphas:
           items:
             type: number
           type: array
           title: Alphas
-          description: alpha over all K nodes (kappa[96:])
+          description: alpha over all K nodes (kappa[96:]), as regressed (before the node shrink of node_gain)
         blend_gain:
           type: number
           title: Blend Gain

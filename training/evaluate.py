@@ -98,6 +98,9 @@ class OnnxBundle:
         #: the node shrink gains (``service.geometry.blend.shrink_kappa``), all 1 when the bundle has none
         gains = (self.manifest.get("shrink") or {}).get("node_gains")
         self.node_gains = np.ones(self.graph.n_nodes) if gains is None else np.asarray(gains, np.float64)
+        in_range = np.all((self.node_gains >= 0) & (self.node_gains <= 1))
+        if self.node_gains.shape != (self.graph.n_nodes,) or not in_range:
+            raise EvaluationError(f"{self.folder}: shrink.node_gains must be {self.graph.n_nodes} values in [0, 1]")
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
         self.mirror = bool((self.manifest.get("inference") or {}).get("mirror", False))
 
@@ -425,11 +428,12 @@ def _shrink_section(manifest: dict[str, Any]) -> list[str]:
             "itself). Both the template + FFD and the full method above start from the shrunk kappa."]
     if cal:
         dp = cal.get("dp_mse", {})
-        text[-1] += (f" Export fitted s_c by least squares on dP over {cal['samples']} fresh samples (ids from "
-                     f"{cal['first_id']}, outside both splits; index accuracy on them "
-                     f"{100 * cal['accuracy']:.1f} %), on the draws of node c classified as c; a node with fewer than "
-                     f"{cal['min_samples']} keeps 1. dP MSE on those draws: {dp.get('regressed', float('nan')):.3g} as "
-                     f"regressed, {dp.get('shrunk', float('nan')):.3g} shrunk.")
+        text[-1] += (f" Export fitted s_c by least squares on dP over {cal.get('samples')} fresh samples (ids from "
+                     f"{cal.get('first_id')}, outside both splits; index accuracy on them "
+                     f"{100 * cal.get('accuracy', float('nan')):.1f} %), on the draws of node c classified as c; a "
+                     f"node with fewer than {cal.get('min_samples')} keeps 1. dP MSE on those draws: "
+                     f"{dp.get('regressed', float('nan')):.3g} as regressed, {dp.get('shrunk', float('nan')):.3g} "
+                     "shrunk. Table 1's Params MSE is that of the regressed kappa (the regressor's own error).")
     text += ["", "| c | " + " | ".join(str(c) for c in range(len(gains))) + " |",
              "|---|" + "---|" * len(gains), "| s_c | " + " | ".join(f"{g:.2f}" for g in gains) + " |", ""]
     return text

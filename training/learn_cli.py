@@ -134,8 +134,9 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
 
 
 def _recorded_limit(source: Path) -> int | None:
-    """The geometry limit of the build preset a run (config.json) or bundle (manifest.json) was made
-    with, so that exporting or evaluating it again measures as many meshes as its build did."""
+    """The geometry limit of the build preset named like the training preset a run (config.json)
+    or bundle (manifest.json) was made with, so that exporting or evaluating it again measures as
+    many meshes as ``image2mesh build`` with that preset does; None (all) when there is none."""
     try:
         if (Path(source) / "config.json").is_file():
             preset = json.loads((Path(source) / "config.json").read_text())["train"]["preset"]
@@ -293,7 +294,8 @@ def _export_options(p: argparse.ArgumentParser) -> None:
 def _eval_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--geometry-limit", type=int, default=None,
                    help="measure meshes on at most this many test samples (0: all; the other metrics use all; "
-                        "default: the build preset's, 300 for standard, 40 for fast)")
+                        "default: that of the build preset named like the training preset, 300 for standard, "
+                        "40 for fast)")
     p.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
     p.add_argument("--figure-rows", type=int, default=6, help="test samples in the report's figure")
     p.add_argument("--no-progress", action="store_true")

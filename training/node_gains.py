@@ -8,7 +8,9 @@ regressed dP towards 0 over the fresh samples of node c that the bundle classifi
 
 so a node whose samples are bare (the sampler could not deform them without leaving c's
 territory) gets s_c near 0 and the template itself, and a node whose deformations the regressor
-follows keeps s_c near 1. A node with fewer than ``MIN_SAMPLES`` correct draws keeps 1.
+follows keeps s_c near 1. A node with fewer than ``MIN_SAMPLES`` correct draws keeps 1. The
+same gain pulls alpha towards one-hot(c) (the sampler shrinks both together), though it is fitted
+on dP alone; the blend gain, picked after it, then sets how far the neighbours still count.
 
 The draws are made like the data set's own (``training.blend_gain.fresh_draws``) under sample ids
 from ``FIRST_ID``, beyond any set's count and apart from the blend-gain draws, so they are in

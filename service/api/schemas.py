@@ -81,8 +81,10 @@ class ReconstructionPublic(BaseModel):
     template_index: int = Field(description="the selected graph node c")
     template_name: str = Field(description="the source model of node c")
     template_confidence: float = Field(description="softmax probability of node c")
-    ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order")
-    alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:])")
+    ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order, as "
+                                                    "regressed (before the node shrink of node_gain)")
+    alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:]), as regressed (before the node "
+                                         "shrink of node_gain)")
     blend_gain: float = Field(1.0, description="the bundle's blend gain in [0, 1] (1: the paper's blend)")
     node_gain: float = Field(1.0, description="the bundle's node shrink gain of node c in [0, 1] (manifest "
                                               "shrink.node_gains; 1: kappa as regressed, 0: the template itself)")

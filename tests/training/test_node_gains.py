@@ -8,10 +8,11 @@ pytest.importorskip("onnxruntime")
 
 import learning_support as S  # noqa: E402
 
+from training.blend_gain import calibrate as calibrate_blend  # noqa: E402
 from training.data.dataset import load_dataset  # noqa: E402
-from training.evaluate import EvalSettings, evaluate_bundle  # noqa: E402
+from training.evaluate import EvalSettings, EvaluationError, OnnxBundle, evaluate_bundle  # noqa: E402
 from training.export import export_bundle  # noqa: E402
-from training.node_gains import FIRST_ID, fit_gains  # noqa: E402
+from training.node_gains import FIRST_ID, MIN_SAMPLES, fit_gains  # noqa: E402
 
 
 def test_each_node_gets_the_least_squares_shrinkage_of_its_correct_draws():
@@ -30,18 +31,21 @@ def test_each_node_gets_the_least_squares_shrinkage_of_its_correct_draws():
 
 
 def test_export_fits_node_gains_and_the_evaluation_applies_them(tmp_path):
-    settings = EvalSettings(n_points=1000, geometry_limit=6, calibration_samples=4, node_gain_draws=4)
+    settings = EvalSettings(n_points=1000, geometry_limit=6, calibration_samples=4, node_gain_draws=10)
     bundle, ev = export_bundle(S.tiny_run(), tmp_path, version="shrunk", settings=settings, progress=False)
     shrink = ev.manifest["shrink"]
     K = ev.manifest["graph"]["nodes"]
-    assert len(shrink["node_gains"]) == K and all(0.0 <= g <= 1.0 for g in shrink["node_gains"])
-    cal = shrink["calibration"]
-    assert cal["samples"] == 4 * K and sum(cal["counts"]) <= 4 * K
-    assert FIRST_ID > len(load_dataset(S.tiny_data()))  # the draws are in neither split
-    # all gains 0: both deforming stages are the template itself, sample by sample
+    gains, counts = np.array(shrink["node_gains"]), np.array(shrink["calibration"]["counts"])
+    assert gains.shape == (K,) and np.all((gains >= 0) & (gains <= 1))
+    assert shrink["calibration"]["samples"] == 10 * K and FIRST_ID >= 10 * len(load_dataset(S.tiny_data()))
+    assert np.all(gains[counts < MIN_SAMPLES] == 1.0) and np.any(counts >= MIN_SAMPLES)  # some nodes fitted
+    # the blend-gain calibration runs with the node gains: all 0, every blend gain gives the template
     manifest = json.loads((bundle / "manifest.json").read_text())
     manifest["shrink"]["node_gains"] = [0.0] * K
     (bundle / "manifest.json").write_text(json.dumps(manifest))
+    dist = calibrate_blend(bundle, S.tiny_data(), S.tiny_graph(), samples=3)["dist3d"]
+    np.testing.assert_allclose(dist, dist[0], rtol=0.05)
+    # all gains 0: both deforming stages are the template itself, sample by sample
     ev0 = evaluate_bundle(bundle, settings=settings, progress=False)
     m = ev0.samples["measured"]
     for method in ("template_ffd", "full"):
@@ -50,3 +54,7 @@ def test_export_fits_node_gains_and_the_evaluation_applies_them(tmp_path):
     plain, ev1 = export_bundle(S.tiny_run(), tmp_path, version="plain", settings=settings, progress=False,
                                node_gains=False)
     assert ev1.manifest["shrink"] == {"node_gains": None, "calibration": None}
+    manifest["shrink"]["node_gains"] = [0.5] * (K - 1)
+    (bundle / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(EvaluationError, match="node_gains"):
+        OnnxBundle(bundle)

@@ -227,7 +227,10 @@ def sample_labelled(graph: CategoryGraph, prior: DisplacementPrior, settings: Sa
     bare[96 + node] = 1.0
     while not distances.is_nearest(rec.final, rec.faces, node, settings.label_margin, rng):
         if np.abs(kappa - bare).max() < 1e-3:
-            kappa = bare  # the node itself (only two identical nodes can get here)
+            # the node itself: even a nearly bare draw is not nearer to c by the margin, so c has a
+            # near-duplicate at the resolution of label_points (11 of the 30 built-in bus nodes: 37 % of
+            # that set's samples end here, which is what training.node_gains answers)
+            kappa = bare
             rec = reconstruct(graph, node, kappa)
             break
         kappa = bare + settings.label_shrink * (kappa - bare)
