@@ -35,12 +35,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from pydantic import ValidationError
 
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
+from service.registry.bundle import BlendSpec, InferenceSpec, ShrinkSpec
 from service.registry.digest import sha256_file
 from training import metrics as M
 from training.data.dataset import Dataset, load_dataset
@@ -94,15 +96,22 @@ class OnnxBundle:
             if name not in self.sessions:
                 raise EvaluationError(f"{self.folder}: no {name}.onnx")
         self.graph: CategoryGraph = load_graph(self.folder / "graph.npz")
-        self.blend_gain = float((self.manifest.get("blend") or {}).get("gain", 1.0))  # service.geometry.blend
+        # the serving options, read by the service's own manifest models (the whole manifest is not
+        # complete yet while export calibrates through this class)
+        try:
+            blend = BlendSpec.model_validate(self.manifest.get("blend") or {})
+            inference = InferenceSpec.model_validate(self.manifest.get("inference") or {})
+            shrink = ShrinkSpec.model_validate(self.manifest.get("shrink") or {})
+        except ValidationError as e:
+            raise EvaluationError(f"{self.folder}/manifest.json: {e}") from e
+        K = self.graph.n_nodes
+        if shrink.node_gains is not None and len(shrink.node_gains) != K:
+            raise EvaluationError(f"{self.folder}: shrink.node_gains has {len(shrink.node_gains)} values for {K} nodes")
+        self.blend_gain = blend.gain  # service.geometry.blend
         #: the node shrink gains (``service.geometry.blend.shrink_kappa``), all 1 when the bundle has none
-        gains = (self.manifest.get("shrink") or {}).get("node_gains")
-        self.node_gains = np.ones(self.graph.n_nodes) if gains is None else np.asarray(gains, np.float64)
-        in_range = np.all((self.node_gains >= 0) & (self.node_gains <= 1))
-        if self.node_gains.shape != (self.graph.n_nodes,) or not in_range:
-            raise EvaluationError(f"{self.folder}: shrink.node_gains must be {self.graph.n_nodes} values in [0, 1]")
+        self.node_gains = np.array([shrink.gain(c) for c in range(K)])
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
-        self.mirror = bool((self.manifest.get("inference") or {}).get("mirror", False))
+        self.mirror = inference.mirror
 
     def shrink(self, node: int) -> float:
         """The node shrink gain of node ``node``."""
@@ -579,10 +588,9 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               "(paper: 100 / 1000 / 1000)" + _finetune_note(cfg, log, tr.get("setup", "final")) + ".", "",
               "## Reconstruction against the baselines", "",
               "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
-    names = {"template": "template only (node c undeformed)", "template_ffd": "template + FFD (alpha one-hot)",
-             "full": f"**full method** (FFD + blend, gain {m.get('blend_gain', 1.0):g})"}
-    if (man.get("shrink") or {}).get("node_gains") is not None:
-        names = {k: v if k == "template" else v.replace(")", ", node shrink gains)", 1) for k, v in names.items()}
+    shrunk = ", node shrink gains" if (man.get("shrink") or {}).get("node_gains") is not None else ""
+    names = {"template": "template only (node c undeformed)", "template_ffd": f"template + FFD (alpha one-hot{shrunk})",
+             "full": f"**full method** (FFD + blend, gain {m.get('blend_gain', 1.0):g}{shrunk})"}
     for method in METHODS:
         mean = m["baselines"][method] if method != "full" else {"dist3d": m["dist3d"], "iou": m["iou"]}
         med = m["median"][method]

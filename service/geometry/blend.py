@@ -70,6 +70,8 @@ def shrink_kappa(kappa: np.ndarray, node: int, shrink: float) -> np.ndarray:
     if not 0.0 <= shrink <= 1.0:
         raise ValueError(f"node shrink gain must be in [0, 1], got {shrink}")
     kappa = np.asarray(kappa, np.float64).ravel()
+    if not 0 <= int(node) < kappa.size - N_DP:
+        raise ValueError(f"kappa has {kappa.size} values, too few for 96 + K with node {node}")
     if shrink == 1.0:
         return kappa
     bare = np.zeros_like(kappa)

@@ -40,9 +40,7 @@ def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float 
     if not 0 <= int(node) < graph.n_nodes:
         raise GraphError(f"node index {node} outside 0..{graph.n_nodes - 1}")
     node = int(node)
-    dP, alphas = unpack_kappa(kappa, graph.n_nodes)  # checks the length first
-    if shrink != 1.0:
-        dP, alphas = unpack_kappa(shrink_kappa(kappa, node, shrink), graph.n_nodes)
+    dP, alphas = unpack_kappa(shrink_kappa(kappa, node, shrink), graph.n_nodes)
     n = graph.nodes[node]
     s_ffd = deform(graph.bernstein(node), n.lattice, dP)
     a_c, weights = blend_weights(alphas, node, graph.neighbors[node], gain)
