@@ -1,16 +1,24 @@
 # Two promises (see README): `make run` serves the shipped models, `make test` runs the test suite.
-# Both create and then reuse a virtual environment in .venv.
+# Both create and then reuse a virtual environment in .venv, installed from the lock
+# requirements/dev.txt (every package pinned with its hashes); `make lock` regenerates the locks.
 PYTHON ?= python3.11
 VENV ?= .venv
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+LOCK := requirements/dev.txt
+SERVICE_LOCK := requirements/service.txt
+# Where uv finds the torch 2.13.0 CPU wheel when it locks (pip finds it through its own config):
+# a folder or a page of wheels. On this project's machines pip's find-links already names it.
+TORCH_WHEELS ?= $(PIP_FIND_LINKS)
+COMPILE = UV_FIND_LINKS="$(TORCH_WHEELS)" $(VENV)/bin/uv pip compile --quiet --python-version 3.11 \
+	--generate-hashes --custom-compile-command "make lock"
 
-.PHONY: run test lint venv clean
+.PHONY: run test lint venv lock upgrade clean
 
-$(STAMP): pyproject.toml
+$(STAMP): $(LOCK) pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e '.[train,dev]'
+	$(PY) -m pip install --quiet --require-hashes --no-deps -r $(LOCK)
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -24,6 +32,16 @@ lint: $(STAMP)
 
 test: lint
 	$(VENV)/bin/pytest
+
+# The locks from pyproject.toml, keeping every pin that still satisfies it (after a range was
+# edited); `make upgrade` takes the newest release of everything instead. The service lock is
+# resolved within the full one, so that both hold the same versions.
+lock: $(STAMP)
+	$(COMPILE) $(UPGRADE) pyproject.toml requirements/build.in --extra train --extra dev -o $(LOCK)
+	$(COMPILE) pyproject.toml requirements/build.in -c $(LOCK) -o $(SERVICE_LOCK)
+
+upgrade:
+	$(MAKE) lock UPGRADE=--upgrade
 
 clean:
 	rm -rf $(VENV) var .pytest_cache .mypy_cache .ruff_cache

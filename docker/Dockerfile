@@ -13,11 +13,14 @@ ENV PIP_NO_CACHE_DIR=1 \
     PIP_DISABLE_PIP_VERSION_CHECK=1
 WORKDIR /src
 RUN python -m venv /opt/venv
+# the service's lock (every package pinned with its hashes; no torch), then the package itself
+# without extras or dependencies, built by the locked setuptools
+COPY requirements/service.txt ./requirements/
+RUN /opt/venv/bin/pip install --no-cache-dir --require-hashes --no-deps -r requirements/service.txt
 COPY pyproject.toml README.md ./
 COPY service ./service
 COPY training ./training
-# "." without extras: the service's dependencies, never torch
-RUN /opt/venv/bin/pip install --no-cache-dir .
+RUN /opt/venv/bin/pip install --no-cache-dir --no-deps --no-build-isolation .
 
 FROM python:3.11-slim-bookworm
 RUN useradd --system --uid 10001 --home-dir /var/lib/image2mesh --create-home image2mesh

@@ -26,7 +26,6 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-import manifold3d as m3d
 import numpy as np
 import trimesh
 
@@ -42,6 +41,7 @@ from .parts import (
     qhull_points,
     qhull_rounded_box,
     qhull_tube,
+    section,
     union,
 )
 
@@ -88,7 +88,7 @@ def _lathe(profile_ry: Sequence[tuple[float, float]], x: float = 0.0, z: float =
     """Solid of revolution about the vertical line through (x, z): ``profile_ry`` (r, y), r > 0."""
     prof = [(float(r), float(y)) for r, y in profile_ry]
     poly = [(0.0, prof[0][1])] + prof + [(0.0, prof[-1][1])]
-    solid = Manifold.revolve(CrossSection([poly], m3d.FillRule.EvenOdd), segments)  # axis Z
+    solid = Manifold.revolve(section(poly), segments)  # axis Z
     return solid.rotate((-90.0, 0.0, 0.0)).translate((float(x), 0.0, float(z)))
 
 

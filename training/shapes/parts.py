@@ -118,8 +118,7 @@ def extrude_profile_x(profile_zy: Sequence[Sequence[float]], width: float, cente
     poly = np.asarray(profile_zy, float)
     # manifold extrudes along +Z from the XY plane: draw the profile as (x=z, y=y) and rotate
     # so that the extrusion axis becomes X.
-    cs = CrossSection([poly[:, [0, 1]].tolist()], m3d.FillRule.EvenOdd)
-    solid = Manifold.extrude(cs, float(width))  # occupies z in [0, width], drawn-x is our z
+    solid = Manifold.extrude(section(poly[:, [0, 1]]), float(width))  # occupies z in [0, width], drawn-x is our z
     # map (x', y', z') -> (z' - width/2 + center_x, y', x')
     rot = np.array([[0.0, 0, 1], [0, 1, 0], [1, 0, 0]])
     if np.linalg.det(rot) < 0:
@@ -131,8 +130,7 @@ def extrude_profile_x(profile_zy: Sequence[Sequence[float]], width: float, cente
 def extrude_profile_y(profile_xz: Sequence[Sequence[float]], height: float, base_y: float = 0.0) -> Manifold:
     """Extrude a top-view polygon ``profile_xz`` (n, 2) upwards from ``base_y`` by ``height``."""
     poly = np.asarray(profile_xz, float)
-    cs = CrossSection([poly.tolist()], m3d.FillRule.EvenOdd)
-    solid = Manifold.extrude(cs, float(height))  # drawn (x', y') extruded along z'
+    solid = Manifold.extrude(section(poly), float(height))  # drawn (x', y') extruded along z'
     # (x', y', z') -> (x', z', y'): a reflection, so mirror first to keep the orientation
     solid = solid.mirror((0.0, 0.0, 1.0)).translate((0.0, 0.0, float(height)))
     rot = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])
@@ -180,8 +178,17 @@ def with_mirrors(side: list[Manifold], centre: Sequence[Manifold] = ()) -> list[
 # (the cars' and buses' body tools)
 
 def section(points: Sequence[Sequence[float]]) -> CrossSection:
-    """A simple polygon (n, 2), either orientation, as a CrossSection."""
-    return CrossSection([np.asarray(points, float).tolist()], m3d.FillRule.EvenOdd)
+    """A simple polygon (n, 2), either orientation, as a CrossSection.
+
+    manifold3d 4 fills contours by the positive winding rule only (3.x took a ``FillRule``; the
+    families asked for even-odd), so a clockwise contour would come out empty: the contour is
+    turned counter-clockwise first, which fills a simple polygon exactly as even-odd did.
+    """
+    poly = np.asarray(points, float)
+    x, y = poly[:, 0], poly[:, 1]
+    if np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y) < 0:  # twice the signed area
+        poly = poly[::-1]
+    return CrossSection([poly.tolist()])
 
 
 def rounded_outline(corners: Sequence[Sequence[float]], radii: Sequence[float], segments: int = 16) -> CrossSection:

@@ -12,13 +12,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, replace
 
-import manifold3d as m3d
 import numpy as np
 import trimesh
 
 from .mesh_tools import refined_mesh
 from .parts import (
-    CrossSection,
     Manifold,
     box,
     capsule_between,
@@ -27,6 +25,7 @@ from .parts import (
     extrude_profile_x,
     hull,
     rounded_box,
+    section,
     tube_path,
     union,
     with_mirrors,
@@ -119,7 +118,7 @@ def _back(rng: np.random.Generator, fr: Frame, shape: str, width: float, hump: f
         right = np.vstack([arc, [[0.0, fr.back_h]]])
     right = np.vstack([[[half, y0]], right])  # from the bottom right corner up to the apex at x = 0
     outline = np.vstack([right, (right[::-1] * [-1.0, 1.0])[1:]])
-    solid = Manifold.extrude(CrossSection([outline.tolist()], m3d.FillRule.EvenOdd), fr.back_t)
+    solid = Manifold.extrude(section(outline), fr.back_t)
     return solid.translate((0.0, 0.0, d / 2 - fr.back_t))
 
 
