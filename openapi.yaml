@@ -32,7 +32,22 @@ paths:
         the image border is already near-white), `grabcut` or `none`. `category` may be left out when the
         service serves one category (or has `IMAGE2MESH_DEFAULT_CATEGORY`).
 
-        Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Request-Id` and
+        **Where the object is.** `box` = `x0,y0,x1,y1` (integers, pixels of the image as displayed, i.e.
+        after EXIF orientation; x1 and y1 exclusive): GrabCut starts from it and nothing outside it (and a
+        margin of 15 % of its size) is object. `mask`: an image file of exactly the image's size, a pixel
+        is object where it is non-zero (and opaque); it replaces background removal. An image with an
+        alpha channel uses it as the mask. Invalid values answer 422 naming the field. Photos of any size
+        are reduced to a working image of at most 1024 pixels a side before anything else.
+
+        **Never a wrecked mesh.** The regressed shape parameters are projected onto what the synthetic
+        prior draws before the geometry: FFD displacements clipped to the sampler's range, blend weights
+        non-negative, summing to 1, only on the template and its graph neighbours (`ffd_displacements`
+        and `alphas` in the JSON answer are the projected values). When the cut-out failed (empty, a
+        sliver, or nearly the whole image) the JSON answer's `warnings` says so and `cutout` says what was
+        used instead.
+
+        Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
+        `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
         `Server-Timing` (per stage: decode, background, preprocess, encoder, classifier, regressor,
         geometry, export).
       operationId: reconstruct
@@ -56,6 +71,18 @@ paths:
                 type: string
             X-Template-Index:
               description: the selected graph node
+              schema:
+                type: integer
+            X-Template-Confidence:
+              description: the classifier's probability of the selected node
+              schema:
+                type: number
+            X-Cutout:
+              description: how the object was cut out (none, white-border, grabcut, mask, alpha, ...)
+              schema:
+                type: string
+            X-Warnings:
+              description: how many warnings the JSON answer's `warnings` holds
               schema:
                 type: integer
             X-Request-Id:
@@ -765,6 +792,22 @@ components:
           title: Stages
           description: 'json only: add the template and after-FFD meshes'
           default: false
+        box:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Box
+          description: 'x0,y0,x1,y1: where the object is, pixels of the image as displayed'
+          examples:
+          - 120,80,560,400
+        mask:
+          anyOf:
+          - type: string
+            format: binary
+            contentMediaType: application/octet-stream
+          - type: 'null'
+          title: Mask
+          description: an image of the image's size, non-zero = object
       type: object
       required:
       - image
@@ -821,6 +864,30 @@ components:
       - loaded_version
       - versions
       title: CategoryPublic
+    CutoutPublic:
+      properties:
+        method:
+          type: string
+          title: Method
+          description: none, white-border, grabcut, grabcut-empty, grabcut-implausible, mask, alpha, too-small
+        box:
+          anyOf:
+          - items:
+              type: integer
+            type: array
+          - type: 'null'
+          title: Box
+          description: the object's box x0, y0, x1, y1 in pixels of the image as displayed
+        fraction:
+          type: number
+          title: Fraction
+          description: the object's share of the image's pixels
+      type: object
+      required:
+      - method
+      - box
+      - fraction
+      title: CutoutPublic
     HTTPValidationError:
       properties:
         detail:
@@ -905,6 +972,21 @@ components:
       - request_id
       title: Problem
       description: An error (RFC 9457 problem details), served as application/problem+json.
+    ProjectionPublic:
+      properties:
+        dp_clipped:
+          type: integer
+          title: Dp Clipped
+          description: how many of the 96 regressed dP values were outside the prior's range
+        alphas_changed:
+          type: boolean
+          title: Alphas Changed
+          description: whether the regressed alphas were off the simplex over the template and its neighbours
+      type: object
+      required:
+      - dp_clipped
+      - alphas_changed
+      title: ProjectionPublic
     Readiness:
       properties:
         status:
@@ -950,14 +1032,18 @@ components:
             type: array
           type: array
           title: Ffd Displacements
-          description: dP, 32 x 3, in the free control points' order, as regressed (before the node shrink
-            of node_gain)
+          description: dP, 32 x 3, in the free control points' order, as regressed and projected onto
+            the prior (before the node shrink of node_gain)
         alphas:
           items:
             type: number
           type: array
           title: Alphas
-          description: alpha over all K nodes (kappa[96:]), as regressed (before the node shrink of node_gain)
+          description: alpha over all K nodes (kappa[96:]), as regressed and projected onto the prior
+            (before the node shrink of node_gain)
+        projection:
+          $ref: '#/components/schemas/ProjectionPublic'
+          description: what the projection onto the prior changed
         blend_gain:
           type: number
           title: Blend Gain
@@ -978,6 +1064,14 @@ components:
           type: string
           title: Background
           description: 'what background removal did: none, white-border, grabcut, ...'
+        cutout:
+          $ref: '#/components/schemas/CutoutPublic'
+        warnings:
+          items:
+            type: string
+          type: array
+          title: Warnings
+          description: what went wrong on the way that the mesh may show (empty when none)
         timings_ms:
           additionalProperties:
             type: number
@@ -1000,7 +1094,10 @@ components:
       - template_confidence
       - ffd_displacements
       - alphas
+      - projection
       - background
+      - cutout
+      - warnings
       - timings_ms
       - mesh
       title: ReconstructionPublic

@@ -68,6 +68,7 @@ def find_bundle(category: str) -> Path:
 
 def cmd_reconstruct(args: argparse.Namespace) -> int:
     from service.imaging.background import BackgroundParams
+    from service.imaging.hints import parse_box
     from service.inference.model import load_model
     from service.inference.pipeline import ImageLimits, export_result, reconstruct_image
     from service.inference.sessions import SessionConfig
@@ -83,9 +84,14 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
         data = image.read_bytes()
     except OSError as e:
         raise Image2MeshError(f"{image}: {e.strerror}") from None
+    try:
+        mask = None if args.mask is None else args.mask.read_bytes()
+    except OSError as e:
+        raise Image2MeshError(f"{args.mask}: {e.strerror}") from None
     params = BackgroundParams(white_level=settings.white_level, white_border_fraction=settings.white_border_fraction,
                               iterations=settings.grabcut_iterations)
-    result = reconstruct_image(model, data, background=args.background, params=params,
+    box = None if args.box is None else parse_box(args.box)
+    result = reconstruct_image(model, data, background=args.background, params=params, box=box, mask=mask,
                                limits=ImageLimits(settings.max_image_bytes, settings.max_image_pixels))
     out = export_result(result, args.format, stages=args.stages)
     target: Path = args.out or Path(f"{image.stem}.{args.format}")
@@ -93,6 +99,8 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
     p = result.prediction
     print(f"{target}: {model.category}/{model.version}, template {p.node} ({model.graph.nodes[p.node].name}, "
           f"p = {p.confidence:.2f}), background {result.background}, {sum(result.timings_ms.values()):.1f} ms")
+    for warning in result.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
     return 0
 
 
@@ -179,6 +187,10 @@ def add_commands(sub: Any) -> None:
     r.add_argument("--format", choices=["glb", "obj", "json"], default="glb")
     r.add_argument("--background", choices=["auto", "grabcut", "none"], default="auto")
     r.add_argument("--stages", action="store_true", help="json: also the template and after-FFD meshes")
+    r.add_argument("--box", default=None, metavar="X0,Y0,X1,Y1",
+                   help="where the object is, in pixels of the image as displayed (GrabCut starts from it)")
+    r.add_argument("--mask", type=Path, default=None,
+                   help="an image of the image's size, non-zero = object (replaces background removal)")
     r.add_argument("--bundle", type=Path, default=None,
                    help="a bundle folder (default: the registry's active version, else the newest in models/)")
     r.set_defaults(func=cmd_reconstruct)

@@ -62,7 +62,7 @@ def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SA
         target = M.prepare_target(truth.final, truth.faces, n_points=N_POINTS, rng=rng, solid=False)
         c = int(predicted[r])
         for k, g in enumerate(gains):
-            pred = reconstruct(model.graph, c, out["kappa"][r].astype(np.float64), g, model.shrink(c))
+            pred = reconstruct(model.graph, c, out["kappa"][r].astype(np.float64), g, model.shrink(c), model.dp_bounds)
             dist[r, k] = M.dist3d(pred.final, pred.faces, target, rng=np.random.default_rng([int(ids[r]), k]))
     means = dist.mean(axis=0)
     best = max(range(len(gains)), key=lambda k: (-round(float(means[k]), 7), gains[k]))

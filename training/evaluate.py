@@ -42,7 +42,7 @@ from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
-from service.registry.bundle import BlendSpec, InferenceSpec, ShrinkSpec
+from service.registry.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
 from service.registry.digest import sha256_file
 from training import metrics as M
 from training.data.dataset import Dataset, load_dataset
@@ -102,6 +102,7 @@ class OnnxBundle:
             blend = BlendSpec.model_validate(self.manifest.get("blend") or {})
             inference = InferenceSpec.model_validate(self.manifest.get("inference") or {})
             shrink = ShrinkSpec.model_validate(self.manifest.get("shrink") or {})
+            prior = PriorSpec.model_validate(self.manifest.get("prior") or {})
         except ValidationError as e:
             raise EvaluationError(f"{self.folder}/manifest.json: {e}") from e
         K = self.graph.n_nodes
@@ -112,6 +113,8 @@ class OnnxBundle:
         self.node_gains = np.array([shrink.gain(c) for c in range(K)])
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
         self.mirror = inference.mirror
+        #: the dP bounds kappa is projected onto (``service.geometry.blend.project_kappa``), as served
+        self.dp_bounds = prior.dp_bounds(self.graph.pairwise_dp)
 
     def shrink(self, node: int) -> float:
         """The node shrink gain of node ``node``."""
@@ -170,7 +173,7 @@ def _measure(j: int) -> np.ndarray:
     truth = reconstruct(g["gt_graph"], int(g["index"][j]), g["kappa"][j])
     target = M.prepare_target(truth.final, truth.faces, n_points=s.n_points, grid=s.grid, rng=rng)
     c = int(g["predicted"][j])
-    pred = reconstruct(g["graph"], c, g["kappa_pred"][j], g["gain"], float(g["node_gains"][c]))
+    pred = reconstruct(g["graph"], c, g["kappa_pred"][j], g["gain"], float(g["node_gains"][c]), g["dp_bounds"])
     out = [M.compare(v, pred.faces, target, rng=rng) for v in (pred.template, pred.ffd, pred.final)]
     return np.array([d for d, _ in out] + [i for _, i in out])
 
@@ -256,7 +259,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
         chosen = np.sort(rng.choice(n, settings.geometry_limit, replace=False))
     _GEOMETRY.update(settings=settings, sample_id=test.sample_id, index=test.index, kappa=test.kappa.astype(np.float64),
                      predicted=predicted, kappa_pred=kappa_pred, graph=model.graph, gain=model.blend_gain,
-                     node_gains=model.node_gains,
+                     node_gains=model.node_gains, dp_bounds=model.dp_bounds,
                      gt_graph=model.graph if graph_path == bundle / "graph.npz" else load_graph(graph_path))
     try:
         measured = _measure_all(chosen, settings.workers, progress)
@@ -399,7 +402,7 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     fig, axes = plt.subplots(len(order), 5, figsize=(10, 2.1 * len(order)), squeeze=False)
     for r, (j, bad) in enumerate(zip(order, failed, strict=True)):
         c = int(s["predicted"][j])
-        pred = reconstruct(graph, c, kappa[r], model.blend_gain, model.shrink(c))
+        pred = reconstruct(graph, c, kappa[r], model.blend_gain, model.shrink(c), model.dp_bounds)
         truth = reconstruct(gt_graph, int(test.index[j]), test.kappa[j])
         view = View(*(float(v) for v in test.view[j]))
         panels = [test.images[j]] + [

@@ -41,6 +41,8 @@ import numpy as np
 import torch
 
 from service.errors import Image2MeshError
+from service.geometry.blend import DEFAULT_DP_SCALE, prior_dp_bounds
+from service.geometry.graph import load_graph
 from service.registry.digest import sha256_file
 from training.train import STAGES, load_weights, portable_path, software_versions, write_json
 
@@ -160,7 +162,8 @@ def graph_to_float16(src: Path, dst: Path) -> None:
 def _manifest(*, category: str, version: str, K: int, files: dict[str, str], metrics: dict[str, Any],
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
               source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None,
-              mirror: bool = False, shrink: dict[str, Any] | None = None) -> dict[str, Any]:
+              mirror: bool = False, shrink: dict[str, Any] | None = None,
+              prior: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -191,7 +194,17 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "blend": blend or {"gain": 1.0, "calibration": None},
         "inference": {"mirror": bool(mirror)},
         "shrink": shrink or {"node_gains": None, "calibration": None},
+        "prior": prior or {},
     }
+
+
+def prior_section(graph_path: Path, sampler: dict[str, Any] | None) -> dict[str, Any]:
+    """``manifest.prior``: the dP bounds the data set's sampler drew within (the graph's pairwise
+    dP range times its ``dp_scale``), which the service projects kappa onto."""
+    scale = float((sampler or {}).get("dp_scale", DEFAULT_DP_SCALE))
+    low, high = prior_dp_bounds(load_graph(graph_path).pairwise_dp, scale)
+    return {"dp_low": [round(float(v), 7) for v in low], "dp_high": [round(float(v), 7) for v in high],
+            "dp_scale": scale}
 
 
 def _relative_changes(reference: dict[str, Any], shipped: dict[str, Any]) -> dict[str, float]:
@@ -313,13 +326,15 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             options["quantized_heads"] = list(quantized_heads)
         blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
         shrink: dict[str, Any] = {"node_gains": None, "calibration": None}
+        prior = prior_section(graph_path, config["data"].get("sampler"))
 
         def finish(metrics: dict[str, Any]) -> None:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
             write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
                                                             metrics=metrics, config=config, log=log,
                                                             options=options, setup=setup, source=src.origin,
-                                                            blend=blend, mirror=mirror, shrink=shrink))
+                                                            blend=blend, mirror=mirror, shrink=shrink,
+                                                            prior=prior))
 
         finish({})
         if node_gains:  # fitted on fresh samples through the files just written

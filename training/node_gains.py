@@ -61,7 +61,8 @@ def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *,
     out = model.infer(np.stack([d[2] for d in drawn]))
     predicted = out["logits"].argmax(axis=1)
     truth = np.array([d[0] for d in drawn])
-    dp_pred = out["kappa"][:, :N_DP].astype(np.float64)
+    # the regressed dP as served: clipped to the prior's bounds first (service.geometry.blend.project_kappa)
+    dp_pred = np.clip(out["kappa"][:, :N_DP].astype(np.float64), *model.dp_bounds)
     dp_true = np.stack([d[1][:N_DP] for d in drawn]).astype(np.float64)
     gains, counts = fit_gains(predicted, truth, dp_pred, dp_true, K)
     ok = predicted == truth

@@ -73,6 +73,19 @@ class StagesPublic(BaseModel):
     final: MeshPublic = Field(description="after the blend with the node's neighbours (the served mesh)")
 
 
+class CutoutPublic(BaseModel):
+    method: str = Field(description="none, white-border, grabcut, grabcut-empty, grabcut-implausible, mask, alpha, "
+                                    "too-small")
+    box: list[int] | None = Field(description="the object's box x0, y0, x1, y1 in pixels of the image as displayed")
+    fraction: float = Field(description="the object's share of the image's pixels")
+
+
+class ProjectionPublic(BaseModel):
+    dp_clipped: int = Field(description="how many of the 96 regressed dP values were outside the prior's range")
+    alphas_changed: bool = Field(description="whether the regressed alphas were off the simplex over the template "
+                                             "and its neighbours")
+
+
 class ReconstructionPublic(BaseModel):
     """The ``format=json`` answer of ``POST /reconstruct``."""
 
@@ -82,15 +95,19 @@ class ReconstructionPublic(BaseModel):
     template_name: str = Field(description="the source model of node c")
     template_confidence: float = Field(description="softmax probability of node c")
     ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order, as "
-                                                    "regressed (before the node shrink of node_gain)")
-    alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:]), as regressed (before the node "
-                                         "shrink of node_gain)")
+                                                    "regressed and projected onto the prior (before the node "
+                                                    "shrink of node_gain)")
+    alphas: list[float] = Field(description="alpha over all K nodes (kappa[96:]), as regressed and projected onto "
+                                         "the prior (before the node shrink of node_gain)")
+    projection: ProjectionPublic = Field(description="what the projection onto the prior changed")
     blend_gain: float = Field(1.0, description="the bundle's blend gain in [0, 1] (1: the paper's blend)")
     node_gain: float = Field(1.0, description="the bundle's node shrink gain of node c in [0, 1] (manifest "
                                               "shrink.node_gains; 1: kappa as regressed, 0: the template itself)")
     mirror: bool = Field(False, description="whether the answer averages the image's and its mirror image's "
                                             "(the bundle's inference.mirror)")
     background: str = Field(description="what background removal did: none, white-border, grabcut, ...")
+    cutout: CutoutPublic
+    warnings: list[str] = Field(description="what went wrong on the way that the mesh may show (empty when none)")
     timings_ms: dict[str, float] = Field(description="stage -> milliseconds")
     mesh: MeshPublic
     stages: StagesPublic | None = Field(None, description="only with stages=true")

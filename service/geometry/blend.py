@@ -40,6 +40,17 @@ nodes. A regressor trained by MSE still predicts some deformation for them, whic
 template away from the ground truth. Export fits s_c per node on fresh samples
 (``training.node_gains``): on 250 further fresh bus samples IoU went from 0.9437 (template and
 full method alike) to 0.9516, dist_3D from 0.00462 to 0.00411.
+
+Projection onto the prior (``project_kappa``). The synthetic set draws dP per coordinate within
+``dp_scale`` times the range of the graph's pairwise dPs (``training.data.sampler``) and alpha on the
+simplex over c and its neighbours. A regressor that is shown an image unlike its training set
+(a photo, a failed cut-out) can answer far outside that: a car photo gave alphas from -2.5 to 11.4
+and dP of 0.36 of the bounding-box diagonal, a flattened wreck. ``project_kappa`` clips dP to the
+prior's bounds and puts alpha on the simplex over c and Omega_c (negatives 0, then normalised;
+one-hot(c) when they sum to almost nothing), so every served mesh is one the prior could have
+drawn. A bundle stores the bounds in ``manifest.prior`` (export); for older bundles
+``prior_dp_bounds`` derives them from the graph's pairwise dPs with the sampler's default
+``DEFAULT_DP_SCALE``.
 """
 from __future__ import annotations
 
@@ -49,6 +60,8 @@ from .ffd import N_FREE
 
 N_DP = N_FREE * 3  # 96
 MIN_ALPHA_SUM = 1e-3
+#: the synthetic sampler's default scale of the pairwise dPs (``training.data.sampler.SamplerSettings``)
+DEFAULT_DP_SCALE = 0.35
 
 
 def pack_kappa(dP: np.ndarray, alphas: np.ndarray) -> np.ndarray:
@@ -77,6 +90,34 @@ def shrink_kappa(kappa: np.ndarray, node: int, shrink: float) -> np.ndarray:
     bare = np.zeros_like(kappa)
     bare[N_DP + int(node)] = 1.0
     return bare + shrink * (kappa - bare)
+
+
+def prior_dp_bounds(pairwise_dp: np.ndarray, scale: float = DEFAULT_DP_SCALE) -> tuple[np.ndarray, np.ndarray]:
+    """((96,), (96,)) float64 per-coordinate bounds of the dPs the sampler draws: ``scale`` times the
+    range of the off-diagonal ``pairwise_dp`` (K, K, 32, 3), widened to hold 0 (the bare node)."""
+    pairwise_dp = np.asarray(pairwise_dp, np.float64)
+    K = pairwise_dp.shape[0]
+    x = pairwise_dp[~np.eye(K, dtype=bool)].reshape(-1, N_DP) if K > 1 else np.zeros((1, N_DP))
+    return np.minimum(x.min(axis=0) * scale, 0.0), np.maximum(x.max(axis=0) * scale, 0.0)
+
+
+def project_kappa(kappa: np.ndarray, node: int, neighbours: np.ndarray, dp_low: np.ndarray,
+                  dp_high: np.ndarray) -> np.ndarray:
+    """(96 + K,) float64: kappa on the support of the synthetic prior (module docstring).
+
+    neighbours : (k,) int, Omega_c; dp_low, dp_high : (96,) bounds of dP (``prior_dp_bounds``).
+    """
+    kappa = np.asarray(kappa, np.float64).ravel()
+    node = int(node)
+    out = np.zeros_like(kappa)
+    out[:N_DP] = np.clip(kappa[:N_DP], np.asarray(dp_low, np.float64), np.asarray(dp_high, np.float64))
+    support = np.concatenate([[node], np.asarray(neighbours, np.int64)])
+    a = np.clip(kappa[N_DP + support], 0.0, None)
+    if a.sum() < MIN_ALPHA_SUM:
+        a = np.zeros_like(a)
+        a[0] = 1.0
+    out[N_DP + support] = a / a.sum()
+    return out
 
 
 def blend_weights(alphas: np.ndarray, node: int, neighbours: np.ndarray,

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .blend import blend, blend_weights, shrink_kappa, unpack_kappa
+from .blend import blend, blend_weights, project_kappa, shrink_kappa, unpack_kappa
 from .ffd import deform
 from .graph import CategoryGraph, GraphError
 
@@ -30,16 +30,20 @@ class Reconstruction:
 
 
 def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float = 1.0,
-                shrink: float = 1.0) -> Reconstruction:
+                shrink: float = 1.0, dp_bounds: tuple[np.ndarray, np.ndarray] | None = None) -> Reconstruction:
     """Reconstruct from node index ``node`` and kappa (96 + K,); raises GraphError on a bad index.
 
     gain : the blend gain of ``service.geometry.blend`` (1: the paper's blend; training targets
     always use 1, a served bundle its manifest's ``blend.gain``). shrink : the node shrink gain of
     ``service.geometry.blend`` (``shrink_kappa``; 1: kappa as given, a served bundle its
-    manifest's ``shrink.node_gains[node]``)."""
+    manifest's ``shrink.node_gains[node]``). dp_bounds : ``(low, high)`` (96,) each: project kappa
+    onto the synthetic prior first (``service.geometry.blend.project_kappa``; a served bundle's
+    ``manifest.prior``); None: kappa as given (training targets)."""
     if not 0 <= int(node) < graph.n_nodes:
         raise GraphError(f"node index {node} outside 0..{graph.n_nodes - 1}")
     node = int(node)
+    if dp_bounds is not None:
+        kappa = project_kappa(kappa, node, graph.neighbors[node], *dp_bounds)
     dP, alphas = unpack_kappa(shrink_kappa(kappa, node, shrink), graph.n_nodes)
     n = graph.nodes[node]
     s_ffd = deform(graph.bernstein(node), n.lattice, dP)

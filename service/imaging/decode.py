@@ -1,9 +1,16 @@
-"""Image bytes -> grayscale uint8 array (H, W), with limits and clear errors.
+"""Image bytes -> a working image of bounded size (colour and grey), with limits and clear errors.
 
 Takes PNG, JPEG, WebP and BMP (sniffed from the bytes, never from a file name or a declared
 content type). EXIF orientation is applied, so a phone photo comes out the way it is shown.
 Transparent pixels are composited onto white, the background the networks were trained on, so a
 cut-out PNG needs no background removal. 16-bit and float images are scaled to 0..255.
+
+Bounded cost: ``decode_photo(..., max_side=S)`` returns the image with its longer side at most S
+pixels (``WORK_SIDE``, 1024, for the service). A JPEG is decoded straight to the smallest of
+1/1, 1/2, 1/4 or 1/8 scale that still has S pixels on its longer side (Pillow's ``draft``: the
+scaling happens inside the decoder, so a 12-megapixel photo never exists at full size), then
+area-averaged down to S. Coordinates the client gives (a box, a mask) are in pixels of the image
+as displayed at full size; ``Photo.scale`` maps them to the working image.
 
 Errors: ``ImageTooLarge`` over ``max_bytes`` or ``max_pixels`` (checked from the header, before
 the pixels are decoded), ``UnsupportedMediaType`` for an image of another format (GIF, TIFF...),
@@ -12,8 +19,11 @@ the pixels are decoded), ``UnsupportedMediaType`` for an image of another format
 from __future__ import annotations
 
 import io
+import math
 import warnings
+from dataclasses import dataclass
 
+import cv2
 import numpy as np
 from PIL import Image, ImageOps, UnidentifiedImageError
 
@@ -28,8 +38,40 @@ SUPPORTED_FORMATS: dict[str, str] = {
 }
 
 
+#: the longer side of the service's working image: enough for a 220 x 220 crop of an object
+#: that fills a fifth of a photo, cheap for everything that follows
+WORK_SIDE = 1024
+
+#: EXIF orientations that turn the stored image by 90 degrees (width and height swap)
+_SWAPPING_ORIENTATIONS = {5, 6, 7, 8}
+
+
+@dataclass(frozen=True)
+class Photo:
+    """A decoded image at working size.
+
+    gray : (h, w) uint8, the networks' grey levels (Pillow's ITU-R 601 luma)
+    rgb : (h, w, 3) uint8, the same pixels in colour (for background removal)
+    alpha : (h, w) bool or None, the opaque pixels where the file has transparency
+    size : (width, height) of the image as displayed at full resolution (after EXIF orientation)
+    scale : working pixels per displayed pixel (h / height), 1 when nothing was reduced
+    """
+
+    gray: np.ndarray
+    rgb: np.ndarray
+    alpha: np.ndarray | None
+    size: tuple[int, int]
+    scale: float
+
+
 def decode_image(data: bytes, *, max_bytes: int, max_pixels: int) -> np.ndarray:
-    """(H, W) uint8 grayscale image from encoded ``data``; see the module docstring for errors."""
+    """(H, W) uint8 grayscale image at full resolution from encoded ``data`` (see ``decode_photo``)."""
+    return decode_photo(data, max_bytes=max_bytes, max_pixels=max_pixels, max_side=None).gray
+
+
+def decode_photo(data: bytes, *, max_bytes: int, max_pixels: int, max_side: int | None = WORK_SIDE) -> Photo:
+    """The ``Photo`` of encoded ``data``, its longer side at most ``max_side`` (None: full size);
+    see the module docstring for the errors."""
     if len(data) > max_bytes:
         raise ImageTooLarge(f"the image has {len(data)} bytes, more than the limit of {max_bytes}", max_bytes)
     if not data:
@@ -55,13 +97,54 @@ def decode_image(data: bytes, *, max_bytes: int, max_pixels: int) -> np.ndarray:
             if w == 0 or h == 0:
                 raise UndecodableImage("the image has no pixels")
             try:
+                orientation = img.getexif().get(0x0112, 1)
+                size = (h, w) if orientation in _SWAPPING_ORIENTATIONS else (w, h)
+                if max_side is not None and max(w, h) > max_side and img.format == "JPEG":
+                    k = max_side / max(w, h)  # the decoder keeps at least this many pixels
+                    img.draft(img.mode if img.mode in ("RGB", "L") else None, (math.ceil(w * k), math.ceil(h * k)))
                 img.load()
                 oriented = ImageOps.exif_transpose(img)
-                return _to_gray(oriented if oriented is not None else img)
+                return _photo(oriented if oriented is not None else img, size, max_side)
             except (Image.DecompressionBombError, Image.DecompressionBombWarning):
                 raise ImageTooLarge("the image has too many pixels", max_pixels) from None
             except (OSError, ValueError, SyntaxError) as e:  # truncated or corrupt pixel data
                 raise UndecodableImage(f"the {img.format} image is damaged ({e})") from None
+
+
+def _photo(img: Image.Image, size: tuple[int, int], max_side: int | None) -> Photo:
+    alpha = _opaque(img)
+    gray, rgb = _to_gray(img), _to_rgb(img)
+    h, w = gray.shape
+    if max_side is not None and max(h, w) > max_side:
+        k = max_side / max(h, w)
+        dsize = (max(1, round(w * k)), max(1, round(h * k)))
+        gray = cv2.resize(gray, dsize, interpolation=cv2.INTER_AREA)
+        rgb = cv2.resize(rgb, dsize, interpolation=cv2.INTER_AREA)
+        if alpha is not None:
+            alpha = cv2.resize(alpha.astype(np.uint8) * 255, dsize, interpolation=cv2.INTER_AREA) >= 128
+    return Photo(gray=gray, rgb=rgb, alpha=alpha, size=size, scale=gray.shape[0] / size[1])
+
+
+def _opaque(img: Image.Image) -> np.ndarray | None:
+    """(H, W) bool opaque pixels of an image with transparency, None for an opaque image."""
+    if img.mode == "P" and "transparency" in img.info:
+        img = img.convert("RGBA")
+    if img.mode not in ("RGBA", "LA", "PA", "La", "RGBa"):
+        return None
+    a = np.asarray(img.getchannel("A")) >= 128
+    return None if a.all() else a
+
+
+def _to_rgb(img: Image.Image) -> np.ndarray:
+    """(H, W, 3) uint8 colour of a loaded PIL image of any mode; transparency becomes white."""
+    if img.mode in ("I;16", "I;16B", "I;16L", "I", "F"):
+        return np.repeat(_to_gray(img)[..., None], 3, axis=2)
+    if img.mode == "P" and "transparency" in img.info:
+        img = img.convert("RGBA")
+    if img.mode in ("RGBA", "LA", "PA", "La", "RGBa"):
+        rgba = img.convert("RGBA")
+        img = Image.alpha_composite(Image.new("RGBA", rgba.size, (255, 255, 255, 255)), rgba)
+    return np.asarray(img.convert("RGB"), dtype=np.uint8).copy()
 
 
 def _to_gray(img: Image.Image) -> np.ndarray:

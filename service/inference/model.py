@@ -68,6 +68,8 @@ class LoadedModel:
     encoder: ort.InferenceSession
     classifier: ort.InferenceSession
     regressor: ort.InferenceSession
+    #: (low, high) (96,) float64 each: the dP bounds kappa is projected onto before the geometry
+    dp_bounds: tuple[np.ndarray, np.ndarray]
 
     @property
     def providers(self) -> list[str]:
@@ -100,7 +102,9 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
         bad = [n for n, sha in manifest.files.items() if not (folder / n).is_file() or sha256_file(folder / n) != sha]
         if bad:
             raise InvalidBundle([f"{n}: missing, or its sha256 differs from the manifest" for n in bad])
+    graph = load_graph(folder / GRAPH)
     return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
-                       graph=load_graph(folder / GRAPH), encoder=create_session(folder / ENCODER, config),
+                       graph=graph, encoder=create_session(folder / ENCODER, config),
                        classifier=create_session(folder / CLASSIFIER, config),
-                       regressor=create_session(folder / REGRESSOR, config))
+                       regressor=create_session(folder / REGRESSOR, config),
+                       dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp))

@@ -1,9 +1,12 @@
 """Image bytes -> mesh: the one reconstruct path of the HTTP service and of ``image2mesh reconstruct``.
 
-decode -> background -> preprocess (the shared one of training) -> encoder -> classifier ->
+decode (to a working image of at most ``WORK_SIDE`` pixels a side, ``service.imaging.decode``) ->
+background (the client's mask, the alpha channel, or GrabCut from the client's box or on its own,
+``service.imaging.background``) -> preprocess (the shared one of training) -> encoder -> classifier ->
 regressor (a bundle with ``inference.mirror`` runs the image and its mirror image as one batch and
 averages the answers, ``service.inference.model``) -> geometry (node c = arg max logits, symmetric
-FFD of kappa[:96], blend by kappa[96:], ``service.geometry.reconstruct``) -> export (GLB / OBJ
+FFD of kappa[:96], blend by kappa[96:], ``service.geometry.reconstruct``, after kappa is projected
+onto the synthetic prior, ``service.geometry.blend.project_kappa``) -> export (GLB / OBJ
 through trimesh, or JSON).
 
 Meshes are in the canonical frame of DESIGN section 2: +Y up, the object's front towards -Z, mirror
@@ -22,9 +25,20 @@ from typing import Any, Literal
 import numpy as np
 import trimesh
 
+from service.geometry.blend import project_kappa
 from service.geometry.reconstruct import Reconstruction, reconstruct
-from service.imaging.background import DEFAULT_PARAMS, BackgroundMode, BackgroundParams, remove_background
-from service.imaging.decode import decode_image
+from service.imaging.background import (
+    DEFAULT_PARAMS,
+    BackgroundMode,
+    BackgroundParams,
+    Box,
+    Cutout,
+    box_mask,
+    mask_cutout,
+    remove_background,
+)
+from service.imaging.decode import WORK_SIDE, Photo, decode_photo
+from service.imaging.hints import decode_mask, work_box
 from service.imaging.preprocess import preprocess, to_network_input
 from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
 
@@ -49,6 +63,9 @@ class ReconstructResult:
     mesh: Reconstruction
     background: str
     timings_ms: dict[str, float] = field(default_factory=dict)
+    cutout: dict[str, Any] = field(default_factory=dict)  # method, box (displayed pixels), fraction
+    kappa: np.ndarray | None = None  # (96 + K,) projected onto the prior; None: the regressed one
+    warnings: list[str] = field(default_factory=list)
 
     @contextmanager
     def timed(self, stage: str) -> Iterator[None]:
@@ -77,13 +94,33 @@ class _Stopwatch:
         self._t = now
 
 
+def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, *, box: Box | None = None,
+            mask: np.ndarray | None = None) -> Cutout:
+    """The object of ``photo``: the client's ``mask`` (working pixels) where given, else the alpha
+    channel where the file has one, else background removal by ``background`` (from ``box``,
+    working pixels, where given)."""
+    if mask is not None:
+        return mask_cutout(photo.gray, mask & box_mask(mask.shape, box) if box is not None else mask, "mask")
+    if photo.alpha is not None and background != "none":
+        alpha = photo.alpha & box_mask(photo.alpha.shape, box) if box is not None else photo.alpha
+        return mask_cutout(photo.gray, alpha, "alpha")
+    return remove_background(photo.gray, background, params, colour=photo.rgb, box=box)
+
+
 def reconstruct_image(model: LoadedModel, data: bytes, *, background: BackgroundMode, limits: ImageLimits,
-                      params: BackgroundParams = DEFAULT_PARAMS) -> ReconstructResult:
-    """Decode ``data`` and reconstruct it with ``model`` (every stage but the export)."""
+                      params: BackgroundParams = DEFAULT_PARAMS, box: Box | None = None,
+                      mask: bytes | None = None, work_side: int = WORK_SIDE) -> ReconstructResult:
+    """Decode ``data`` and reconstruct it with ``model`` (every stage but the export).
+
+    box : where the object is, ``(x0, y0, x1, y1)`` in pixels of the image as displayed; mask : an
+    image file of the image's size, non-zero = object (``service.imaging.hints``)."""
     watch = _Stopwatch()
-    gray = decode_image(data, max_bytes=limits.max_bytes, max_pixels=limits.max_pixels)
+    photo = decode_photo(data, max_bytes=limits.max_bytes, max_pixels=limits.max_pixels, max_side=work_side)
+    wbox = None if box is None else work_box(box, photo)
+    object_mask = None if mask is None else decode_mask(mask, photo, max_bytes=limits.max_bytes,
+                                                        max_pixels=limits.max_pixels)
     watch.lap("decode")
-    cutout = remove_background(gray, background, params)
+    cutout = cut_out(photo, background, params, box=wbox, mask=object_mask)
     watch.lap("background")
     x = to_network_input(preprocess(cutout.image, cutout.mask))
     if model.mirror:
@@ -96,11 +133,16 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
     watch.lap("regressor")
     prediction = Prediction(logits=logits, kappa=kappa)
-    mesh = reconstruct(model.graph, prediction.node, kappa, model.manifest.blend.gain,
-                       model.manifest.shrink.gain(prediction.node))
+    node = prediction.node
+    projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)
+    mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node),
+                       dp_bounds=model.dp_bounds)
     watch.lap("geometry")
+    shown = None if cutout.box is None else [round(v / photo.scale) for v in cutout.box]
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
-                             timings_ms=watch.timings_ms)
+                             timings_ms=watch.timings_ms,
+                             cutout={"method": cutout.method, "box": shown, "fraction": round(cutout.fraction, 4)},
+                             warnings=[cutout.warning] if cutout.warning else [], kappa=projected)
 
 
 def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
@@ -125,18 +167,23 @@ def _mesh_json(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
 def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
     """The JSON form of DESIGN section 4 (plus ``stages`` when asked for)."""
     m, p = result.mesh, result.prediction
+    kappa = p.kappa.astype(np.float64) if result.kappa is None else result.kappa
     out: dict[str, Any] = {
         "category": result.model.category,
         "model_version": result.model.version,
         "template_index": p.node,
         "template_name": result.model.graph.nodes[p.node].name,
         "template_confidence": p.confidence,
-        "ffd_displacements": np.round(p.kappa[:96].astype(np.float64).reshape(32, 3), 7).tolist(),
-        "alphas": np.round(p.kappa[96:].astype(np.float64), 7).tolist(),
+        "ffd_displacements": np.round(kappa[:96].reshape(32, 3), 7).tolist(),
+        "alphas": np.round(kappa[96:], 7).tolist(),
+        "projection": {"dp_clipped": int(np.sum(np.abs(kappa[:96] - p.kappa[:96]) > 1e-7)),
+                       "alphas_changed": bool(np.abs(kappa[96:] - p.kappa[96:]).max(initial=0.0) > 1e-6)},
         "blend_gain": result.model.manifest.blend.gain,
         "node_gain": result.model.manifest.shrink.gain(p.node),
         "mirror": result.model.mirror,
         "background": result.background,
+        "cutout": result.cutout,
+        "warnings": result.warnings,
         "timings_ms": {},
         "mesh": _mesh_json(m.final, m.faces),
     }

@@ -14,6 +14,7 @@ runs the checks of a push, in order, and raises ``InvalidBundle`` with every fin
 from __future__ import annotations
 
 import json
+import math
 import re
 from datetime import datetime
 from pathlib import Path
@@ -23,7 +24,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from service.errors import GraphError, InvalidBundle
-from service.geometry.blend import N_DP
+from service.geometry.blend import N_DP, prior_dp_bounds
 from service.geometry.graph import load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import SIZE, preprocess, to_network_input
@@ -102,6 +103,34 @@ class ShrinkSpec(_Open):
         return 1.0 if self.node_gains is None else float(self.node_gains[int(node)])
 
 
+class PriorSpec(_Open):
+    """The support of the synthetic prior that the service projects kappa onto
+    (``service.geometry.blend.project_kappa``). Absent (older bundles): dP bounds from the graph's
+    pairwise dPs times ``DEFAULT_DP_SCALE`` (``service.geometry.blend.prior_dp_bounds``)."""
+
+    dp_low: list[float] | None = None  # (96,) per coordinate of dP, in kappa's order
+    dp_high: list[float] | None = None
+    dp_scale: float | None = Field(default=None, gt=0)  # the sampler's, for the record
+
+    @model_validator(mode="after")
+    def _bounds(self) -> PriorSpec:
+        low, high = self.dp_low, self.dp_high
+        if (low is None) != (high is None):
+            raise ValueError("prior: dp_low and dp_high come together")
+        if low is not None and high is not None:
+            if len(low) != N_DP or len(high) != N_DP:
+                raise ValueError(f"prior: dp_low and dp_high need {N_DP} values each")
+            if not all(math.isfinite(a) and math.isfinite(b) and a <= 0.0 <= b for a, b in zip(low, high, strict=True)):
+                raise ValueError("prior: each dp_low <= 0 <= dp_high, finite")
+        return self
+
+    def dp_bounds(self, pairwise_dp: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """((96,), (96,)) float64: the stored bounds, or those of the graph's ``pairwise_dp``."""
+        if self.dp_low is not None and self.dp_high is not None:
+            return np.asarray(self.dp_low, np.float64), np.asarray(self.dp_high, np.float64)
+        return prior_dp_bounds(pairwise_dp)
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
@@ -124,6 +153,7 @@ class BundleManifest(_Open):
     blend: BlendSpec = Field(default_factory=BlendSpec)  # optional: absent means gain 1, the paper's blend
     inference: InferenceSpec = Field(default_factory=InferenceSpec)  # optional: absent means one pass
     shrink: ShrinkSpec = Field(default_factory=ShrinkSpec)  # optional: absent means no node shrink
+    prior: PriorSpec = Field(default_factory=PriorSpec)  # optional: absent means bounds from the graph
 
     @field_validator("category", "version")
     @classmethod

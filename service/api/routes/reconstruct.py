@@ -10,6 +10,7 @@ from service.api.problems import problem_responses
 from service.api.schemas import ReconstructionPublic
 from service.errors import ImageTooLarge, InvalidField
 from service.imaging.background import BackgroundMode, BackgroundParams
+from service.imaging.hints import parse_box
 from service.inference.pipeline import ImageLimits, MeshFormat, export_result, reconstruct_image, server_timing
 from service.registry.operations import ModelRegistry
 from service.settings import Settings
@@ -32,7 +33,22 @@ with the stages of the paper's Figure 1 when `stages=true`). `background`: `auto
 the image border is already near-white), `grabcut` or `none`. `category` may be left out when the
 service serves one category (or has `IMAGE2MESH_DEFAULT_CATEGORY`).
 
-Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Request-Id` and
+**Where the object is.** `box` = `x0,y0,x1,y1` (integers, pixels of the image as displayed, i.e.
+after EXIF orientation; x1 and y1 exclusive): GrabCut starts from it and nothing outside it (and a
+margin of 15 % of its size) is object. `mask`: an image file of exactly the image's size, a pixel
+is object where it is non-zero (and opaque); it replaces background removal. An image with an
+alpha channel uses it as the mask. Invalid values answer 422 naming the field. Photos of any size
+are reduced to a working image of at most 1024 pixels a side before anything else.
+
+**Never a wrecked mesh.** The regressed shape parameters are projected onto what the synthetic
+prior draws before the geometry: FFD displacements clipped to the sampler's range, blend weights
+non-negative, summing to 1, only on the template and its graph neighbours (`ffd_displacements`
+and `alphas` in the JSON answer are the projected values). When the cut-out failed (empty, a
+sliver, or nearly the whole image) the JSON answer's `warnings` says so and `cutout` says what was
+used instead.
+
+Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
+`X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
 `Server-Timing` (per stage: decode, background, preprocess, encoder, classifier, regressor,
 geometry, export).
 """
@@ -42,6 +58,12 @@ RESPONSE_HEADERS = {
     "X-Model-Category": {"description": "the category served", "schema": {"type": "string"}},
     "X-Model-Version": {"description": "the model version that answered", "schema": {"type": "string"}},
     "X-Template-Index": {"description": "the selected graph node", "schema": {"type": "integer"}},
+    "X-Template-Confidence": {"description": "the classifier's probability of the selected node",
+                              "schema": {"type": "number"}},
+    "X-Cutout": {"description": "how the object was cut out (none, white-border, grabcut, mask, alpha, ...)",
+                 "schema": {"type": "string"}},
+    "X-Warnings": {"description": "how many warnings the JSON answer's `warnings` holds",
+                   "schema": {"type": "integer"}},
     "X-Request-Id": {"description": "the request's id (also in the logs)", "schema": {"type": "string"}},
     "Server-Timing": {"description": "milliseconds per stage and in total", "schema": {"type": "string"}},
 }
@@ -89,6 +111,9 @@ def reconstruct(
     mesh_format: Annotated[MeshFormat, Form(alias="format", description="glb, obj or json")] = "glb",
     background: Annotated[BackgroundMode, Form(description="auto, grabcut or none")] = "auto",
     stages: Annotated[bool, Form(description="json only: add the template and after-FFD meshes")] = False,
+    box: Annotated[str | None, Form(description="x0,y0,x1,y1: where the object is, pixels of the image "
+                                                "as displayed", examples=["120,80,560,400"])] = None,
+    mask: Annotated[UploadFile | None, File(description="an image of the image's size, non-zero = object")] = None,
 ) -> Response:
     name = _resolve_category(category, settings, registry)
     model = registry.model(name)
@@ -96,8 +121,10 @@ def reconstruct(
     params = BackgroundParams(white_level=settings.white_level, white_border_fraction=settings.white_border_fraction,
                               iterations=settings.grabcut_iterations)
     limits = ImageLimits(max_bytes=settings.max_image_bytes, max_pixels=settings.max_image_pixels)
+    object_box = parse_box(box) if box else None
+    mask_data = _read_upload(mask, settings.max_image_bytes) if mask is not None else None
     result = reconstruct_image(model, _read_upload(image, settings.max_image_bytes), background=background,
-                               limits=limits, params=params)
+                               limits=limits, params=params, box=object_box, mask=mask_data)
     out = export_result(result, mesh_format, stages=stages)
     metrics.observe_stages(result.timings_ms)
     metrics.reconstructions.labels(name, model.version, mesh_format).inc()
@@ -107,6 +134,9 @@ def reconstruct(
         "X-Model-Category": name,
         "X-Model-Version": model.version,
         "X-Template-Index": str(result.prediction.node),
+        "X-Template-Confidence": f"{result.prediction.confidence:.4f}",
+        "X-Cutout": result.background,
+        "X-Warnings": str(len(result.warnings)),
         "Server-Timing": server_timing(result.timings_ms),
     }
     if mesh_format != "json":

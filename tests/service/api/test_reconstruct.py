@@ -155,3 +155,54 @@ def test_json_errors_are_not_html(client):
     is_problem(r, 404, "not-found")
     r = client.put("/reconstruct")
     assert r.status_code == 405 and json.loads(r.text)["status"] == 405
+
+
+@pytest.mark.parametrize("box", ["1,2,3", "10,10,5,20", "0,0,9999,10", "-1,0,10,10"])
+def test_422_a_bad_box_names_the_field(client, png, box):
+    r = post_image(client, png, category="car", box=box)
+    is_problem(r, 422, "invalid-field")
+    assert [e["field"] for e in r.json()["errors"]] == ["box"]
+
+
+def test_422_a_mask_of_another_size_names_the_field(client, png):
+    r = client.post("/reconstruct", data={"category": "car"},
+                    files={"image": ("x.png", png, "image/png"),
+                           "mask": ("m.png", encode(np.zeros((10, 10), np.uint8)), "image/png")})
+    is_problem(r, 422, "invalid-field")
+    assert [e["field"] for e in r.json()["errors"]] == ["mask"] and "10 x 10" in r.json()["detail"]
+
+
+def test_box_and_mask_steer_the_cut_out_and_the_answer_says_how(client):
+    h, w = 192, 256
+    rng = np.random.default_rng(0)
+    scene = np.clip(150 + rng.normal(0, 20, (h, w)), 0, 255).astype(np.uint8)  # clutter, no white border
+    scene[60:140, 150:230] = 40
+    body = encode(scene)
+    boxed = post_image(client, body, category="car", format="json", box="140,50,240,150").json()
+    assert boxed["cutout"]["method"] in ("grabcut", "grabcut-implausible")
+    x0, y0, x1, y1 = boxed["cutout"]["box"]
+    assert x0 >= 140 - 16 and x1 <= 240 + 16 and y0 >= 50 - 16 and y1 <= 150 + 16
+    mask = np.zeros((h, w), np.uint8)
+    mask[60:140, 150:230] = 255
+    r = client.post("/reconstruct", data={"category": "car", "format": "json"},
+                    files={"image": ("x.png", body, "image/png"), "mask": ("m.png", encode(mask), "image/png")})
+    doc = r.json()
+    assert r.status_code == 200 and r.headers["x-cutout"] == "mask" and doc["cutout"]["box"] == [150, 60, 230, 140]
+    assert doc["cutout"]["fraction"] == pytest.approx(80 * 80 / (h * w), abs=1e-4)
+    assert float(r.headers["x-template-confidence"]) == pytest.approx(doc["template_confidence"], abs=1e-4)
+    assert doc["warnings"] == [] and r.headers["x-warnings"] == "0"
+
+
+def test_the_json_answer_is_the_projected_kappa(client, png):
+    doc = post_image(client, png, category="car", format="json", background="none").json()
+    alphas = np.array(doc["alphas"])
+    assert (alphas >= 0).all() and alphas.sum() == pytest.approx(1.0, abs=1e-6)
+    assert set(doc["projection"]) == {"dp_clipped", "alphas_changed"}
+
+
+def test_a_failed_cut_out_is_a_warning_not_a_silent_whole_photo(client):
+    flat = encode(np.full((120, 160), 128, np.uint8))
+    r = post_image(client, flat, category="car", format="json", background="grabcut")
+    doc = r.json()
+    assert r.status_code == 200 and doc["warnings"] and doc["warnings"][0].startswith("cutout:")
+    assert doc["cutout"]["method"] in ("grabcut-empty", "grabcut-implausible") and r.headers["x-warnings"] == "1"

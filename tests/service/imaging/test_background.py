@@ -33,11 +33,12 @@ def test_grabcut_finds_the_object_and_whitens_the_rest():
     np.testing.assert_array_equal(cut.image[cut.mask], img[cut.mask])
 
 
-def test_half_resolution_agrees_with_full_resolution():
-    img, _ = photo(seed=1)
-    half = grabcut_mask(img, BackgroundParams(work_scale=0.5))
-    full = grabcut_mask(img, BackgroundParams(work_scale=1.0))
-    assert iou(half, full) > 0.95
+def test_the_bounded_working_size_agrees_with_full_resolution():
+    img, truth = photo(seed=1)
+    small = grabcut_mask(img, BackgroundParams(work_side=112))
+    full = grabcut_mask(img, BackgroundParams(work_side=max(img.shape)))
+    assert small.shape == full.shape == img.shape
+    assert iou(small, full) > 0.93 and iou(small, truth) > 0.9
 
 
 def test_auto_skips_grabcut_on_a_white_border_and_runs_it_otherwise():

@@ -35,7 +35,7 @@ def test_the_pipeline_is_the_networks_then_the_geometry(model):
     logits, kappa = model.classifier.run(None, {"latent": z})[0][0], model.regressor.run(None, {"latent": z})[0][0]
     assert result.prediction.node == int(np.argmax(logits))
     np.testing.assert_allclose(result.prediction.kappa, kappa, rtol=1e-6, atol=1e-7)
-    expected = reconstruct(model.graph, int(np.argmax(logits)), kappa)
+    expected = reconstruct(model.graph, int(np.argmax(logits)), kappa, dp_bounds=model.dp_bounds)
     np.testing.assert_allclose(result.mesh.final, expected.final, atol=1e-9)
     assert list(result.timings_ms) == ["decode", "background", "preprocess", "encoder", "classifier", "regressor",
                                        "geometry"]
