@@ -46,10 +46,15 @@ paths:
         sliver, or nearly the whole image) the JSON answer's `warnings` says so and `cutout` says what was
         used instead.
 
+        **Novelty.** `novelty` (and `X-Input-Novelty`) says how far the input is from the images the
+        networks were trained on: the autoencoder's reconstruction error of the network's input over its
+        mean on the synthetic test set (about 1 for a render like the training images, larger is
+        farther). Above 4 the answer carries a warning; it is still a mesh.
+
         Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
-        `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
-        `Server-Timing` (per stage: decode, background, preprocess, encoder, classifier, regressor,
-        geometry, export).
+        `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
+        `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
+        regressor, geometry, export).
       operationId: reconstruct
       requestBody:
         content:
@@ -75,6 +80,10 @@ paths:
                 type: integer
             X-Template-Confidence:
               description: the classifier's probability of the selected node
+              schema:
+                type: number
+            X-Input-Novelty:
+              description: the JSON answer's novelty (absent when the bundle has no decoder)
               schema:
                 type: number
             X-Cutout:
@@ -1066,6 +1075,14 @@ components:
           description: 'what background removal did: none, white-border, grabcut, ...'
         cutout:
           $ref: '#/components/schemas/CutoutPublic'
+        novelty:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Novelty
+          description: 'how far the input is from the training images: the autoencoder''s reconstruction
+            error over its synthetic test mean (about 1 alike, larger is farther; a warning above 4);
+            null without a decoder'
         warnings:
           items:
             type: string
@@ -1097,6 +1114,7 @@ components:
       - projection
       - background
       - cutout
+      - novelty
       - warnings
       - timings_ms
       - mesh

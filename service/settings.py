@@ -25,7 +25,7 @@ variable                               meaning (default)
 ``IMAGE2MESH_ONNX_CUDA``               ask for onnxruntime's CUDA provider (false); CPU without it
 ``IMAGE2MESH_ONNX_INTRA_OP_THREADS``   threads inside one ONNX op (1: requests run in parallel)
 ``IMAGE2MESH_ONNX_INTER_OP_THREADS``   threads across ops (1)
-``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (4)
+``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (3)
 ``IMAGE2MESH_WHITE_LEVEL``             a border pixel at or above this grey is white (240)
 ``IMAGE2MESH_WHITE_BORDER_FRACTION``   ``auto`` skips GrabCut when this share of the border is
                                        white (0.95)
@@ -77,7 +77,7 @@ class Settings(BaseSettings):
     onnx_intra_op_threads: int = Field(default=1, ge=0)
     onnx_inter_op_threads: int = Field(default=1, ge=0)
 
-    grabcut_iterations: int = Field(default=4, ge=1, le=50)
+    grabcut_iterations: int = Field(default=3, ge=1, le=50)
     white_level: int = Field(default=240, ge=0, le=255)
     white_border_fraction: float = Field(default=0.95, ge=0.0, le=1.0)
 

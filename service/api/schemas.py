@@ -107,6 +107,9 @@ class ReconstructionPublic(BaseModel):
                                             "(the bundle's inference.mirror)")
     background: str = Field(description="what background removal did: none, white-border, grabcut, ...")
     cutout: CutoutPublic
+    novelty: float | None = Field(description="how far the input is from the training images: the autoencoder's "
+                                              "reconstruction error over its synthetic test mean (about 1 alike, "
+                                              "larger is farther; a warning above 4); null without a decoder")
     warnings: list[str] = Field(description="what went wrong on the way that the mesh may show (empty when none)")
     timings_ms: dict[str, float] = Field(description="stage -> milliseconds")
     mesh: MeshPublic

@@ -11,11 +11,14 @@ Modes:
 
   * the client's box, when given: GrabCut runs on the box grown by ``box_margin`` of its size on
     each side, initialised with the box itself, and nothing outside that region is object;
-  * otherwise the ``init`` of ``BackgroundParams``: ``inset`` (a rectangle ``rect_margin`` inside
-    each side of the image) or ``contrast`` (the default): the pixels whose colour is far from
-    every colour of the image border (k-means clusters of the border strip, Otsu's threshold on
-    the distance), their most central large connected region giving GrabCut's rectangle.
-    benchmarks/bench_cutout.py compares the two.
+  * otherwise the ``init`` of ``BackgroundParams``: ``inset`` (the default: a rectangle
+    ``rect_margin`` inside each side of the image) or ``contrast``: the pixels whose colour is far
+    from every colour of the image border (k-means clusters of the border strip, Otsu's threshold
+    on the distance), their most central large connected region giving GrabCut's rectangle.
+    benchmarks/bench_cutout.py compares them: ``contrast`` wins on rendered models pasted on photo
+    crops (mask IoU median 0.59 against 0.40), ``inset`` on the real photos (the cut-out's box
+    against the object's, mean IoU 0.29 against 0.17), so ``inset`` is the default; neither is
+    reliable on a cluttered scene, where the client's box is (0.82 on the composites).
 - ``auto``: ``none`` when no box is given and the image border is already near-white (at least
   ``white_border_fraction`` of the border pixels at ``white_level`` or above), else ``grabcut``.
 
@@ -51,12 +54,13 @@ class BackgroundParams:
     white_level: int = 240
     white_border_fraction: float = 0.95
     border_width: float = 0.02  # of the shorter side, at least one pixel
-    iterations: int = 4
+    iterations: int = 3
     rect_margin: float = 0.05  # of each side, at least one pixel (the ``inset`` initialisation)
-    work_side: int = 112  # GrabCut's working image, longer side in pixels
+    work_side: int = 96  # GrabCut's working image, longer side in pixels
     box_margin: float = 0.15  # the region around a client box, of the box's size on each side
-    init: GrabCutInit = "contrast"
+    init: GrabCutInit = "inset"
     contrast_clusters: int = 6  # k-means colours of the border strip (``contrast``)
+    contrast_min_rect: float = 0.1  # a smaller ``contrast`` rectangle (of the image) falls back to ``inset``
     min_side: int = 8  # images smaller than this are not cut at all
     min_fraction: float = 0.01  # a cut-out smaller than this of its region is a sliver
     max_fraction: float = 0.97  # a cut-out larger than this of its region removed nothing
@@ -142,8 +146,8 @@ def contrast_rect(work: np.ndarray, params: BackgroundParams = DEFAULT_PARAMS) -
     mx, my = max(1, int(0.05 * w)), max(1, int(0.05 * h))
     x0, y0 = max(1, x - mx), max(1, y - my)
     x1, y1 = min(w - 1, x + bw + mx), min(h - 1, y + bh + my)
-    if x1 - x0 < 2 or y1 - y0 < 2:
-        return None
+    if (x1 - x0) * (y1 - y0) < params.contrast_min_rect * h * w:
+        return None  # a small salient patch, not the object: the inset rectangle does better
     return x0, y0, x1 - x0, y1 - y0
 
 

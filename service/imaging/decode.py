@@ -6,11 +6,12 @@ Transparent pixels are composited onto white, the background the networks were t
 cut-out PNG needs no background removal. 16-bit and float images are scaled to 0..255.
 
 Bounded cost: ``decode_photo(..., max_side=S)`` returns the image with its longer side at most S
-pixels (``WORK_SIDE``, 1024, for the service). A JPEG is decoded straight to the smallest of
-1/1, 1/2, 1/4 or 1/8 scale that still has S pixels on its longer side (Pillow's ``draft``: the
-scaling happens inside the decoder, so a 12-megapixel photo never exists at full size), then
-area-averaged down to S. Coordinates the client gives (a box, a mask) are in pixels of the image
-as displayed at full size; ``Photo.scale`` maps them to the working image.
+pixels (``WORK_SIDE``, 768, for the service). A JPEG is decoded straight to the smallest of 1/1,
+1/2, 1/4 or 1/8 scale that still has ``DRAFT_FRACTION`` S pixels on its longer side (Pillow's
+``draft``: the scaling happens inside the decoder, so a 12-megapixel photo never exists at full
+size), then area-averaged down to S where it is larger. Coordinates the client gives (a box, a
+mask) are in pixels of the image as displayed at full size; ``Photo.scale`` maps them to the
+working image.
 
 Errors: ``ImageTooLarge`` over ``max_bytes`` or ``max_pixels`` (checked from the header, before
 the pixels are decoded), ``UnsupportedMediaType`` for an image of another format (GIF, TIFF...),
@@ -38,9 +39,12 @@ SUPPORTED_FORMATS: dict[str, str] = {
 }
 
 
-#: the longer side of the service's working image: enough for a 220 x 220 crop of an object
-#: that fills a fifth of a photo, cheap for everything that follows
-WORK_SIDE = 1024
+#: the longer side of the service's working image: a 220 x 220 crop of an object that fills a
+#: third of a photo keeps its detail, and everything that follows stays cheap
+WORK_SIDE = 768
+#: a JPEG may be decoded down to this fraction of ``max_side`` (then it is used as it is): a 2 MP
+#: photo (1632 px) decodes at 1/2 (816 px), not whole; a 12 MP one (4032 px) at 1/4 (1008 px)
+DRAFT_FRACTION = 0.75
 
 #: EXIF orientations that turn the stored image by 90 degrees (width and height swap)
 _SWAPPING_ORIENTATIONS = {5, 6, 7, 8}
@@ -100,7 +104,7 @@ def decode_photo(data: bytes, *, max_bytes: int, max_pixels: int, max_side: int 
                 orientation = img.getexif().get(0x0112, 1)
                 size = (h, w) if orientation in _SWAPPING_ORIENTATIONS else (w, h)
                 if max_side is not None and max(w, h) > max_side and img.format == "JPEG":
-                    k = max_side / max(w, h)  # the decoder keeps at least this many pixels
+                    k = DRAFT_FRACTION * max_side / max(w, h)  # the decoder keeps at least this many pixels
                     img.draft(img.mode if img.mode in ("RGB", "L") else None, (math.ceil(w * k), math.ceil(h * k)))
                 img.load()
                 oriented = ImageOps.exif_transpose(img)

@@ -18,7 +18,7 @@ import onnxruntime as ort
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
 from service.inference.sessions import SessionConfig, create_session
-from service.registry.bundle import CLASSIFIER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
+from service.registry.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
 from service.registry.digest import sha256_file
 
 
@@ -70,6 +70,8 @@ class LoadedModel:
     regressor: ort.InferenceSession
     #: (low, high) (96,) float64 each: the dP bounds kappa is projected onto before the geometry
     dp_bounds: tuple[np.ndarray, np.ndarray]
+    #: the CAE's decoder where the bundle ships one (``decoder.onnx``), for the input-novelty score
+    decoder: ort.InferenceSession | None = None
 
     @property
     def providers(self) -> list[str]:
@@ -86,6 +88,18 @@ class LoadedModel:
     def regress(self, latent: np.ndarray) -> np.ndarray:
         """kappa (N, 96 + K) float32."""
         return self.regressor.run(["kappa"], {"latent": latent})[0]
+
+    def novelty(self, images: np.ndarray, latent: np.ndarray) -> float | None:
+        """How far the first of network images (N, 1, 220, 220) is from the training images: the
+        decoder's reconstruction error of it (mean square, network units) over the synthetic test
+        set's mean (``metrics.cae_mse``); about 1 for an image like the training set's, larger is
+        farther. None without a decoder."""
+        if self.decoder is None or not self.manifest.metrics.cae_mse > 0:
+            return None
+        rec = self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0]
+        if rec.shape != images[:1].shape:
+            return None
+        return float(np.mean((rec.astype(np.float64) - images[:1]) ** 2) / self.manifest.metrics.cae_mse)
 
     @property
     def mirror(self) -> bool:
@@ -107,4 +121,5 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
                        graph=graph, encoder=create_session(folder / ENCODER, config),
                        classifier=create_session(folder / CLASSIFIER, config),
                        regressor=create_session(folder / REGRESSOR, config),
-                       dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp))
+                       dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp),
+                       decoder=create_session(folder / DECODER, config) if DECODER in manifest.files else None)

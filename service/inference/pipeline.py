@@ -45,7 +45,12 @@ from service.inference.model import LoadedModel, Prediction, merge_mirrors, with
 MeshFormat = Literal["glb", "obj", "json"]
 MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")
 MEDIA_TYPES: dict[str, str] = {"glb": "model/gltf-binary", "obj": "model/obj", "json": "application/json"}
-STAGES = ("decode", "background", "preprocess", "encoder", "classifier", "regressor", "geometry", "export")
+STAGES = ("decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "geometry", "export")
+#: an input whose novelty (``LoadedModel.novelty``) is above this gets a warning: the autoencoder
+#: reconstructs it this many times worse than the synthetic test images on average. Renders of the
+#: built-in models score about 1, photos cut out well 2-6, photos with clutter left in more
+#: (benchmarks/bench_cutout.py prints the spread on the photo set)
+NOVELTY_WARNING = 4.0
 
 
 @dataclass(frozen=True)
@@ -64,6 +69,7 @@ class ReconstructResult:
     background: str
     timings_ms: dict[str, float] = field(default_factory=dict)
     cutout: dict[str, Any] = field(default_factory=dict)  # method, box (displayed pixels), fraction
+    novelty: float | None = None  # LoadedModel.novelty of the input; None without a decoder
     kappa: np.ndarray | None = None  # (96 + K,) projected onto the prior; None: the regressed one
     warnings: list[str] = field(default_factory=list)
 
@@ -107,6 +113,15 @@ def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, 
     return remove_background(photo.gray, background, params, colour=photo.rgb, box=box)
 
 
+def warnings(cutout: Cutout, novelty: float | None) -> list[str]:
+    """The answer's warnings: a failed cut-out, an input unlike the training images."""
+    out = [cutout.warning] if cutout.warning else []
+    if novelty is not None and novelty > NOVELTY_WARNING:
+        out.append(f"novelty: the input is far from the training images ({novelty:.1f} > {NOVELTY_WARNING:g}); "
+                   "the template and shape may be wrong")
+    return out
+
+
 def reconstruct_image(model: LoadedModel, data: bytes, *, background: BackgroundMode, limits: ImageLimits,
                       params: BackgroundParams = DEFAULT_PARAMS, box: Box | None = None,
                       mask: bytes | None = None, work_side: int = WORK_SIDE) -> ReconstructResult:
@@ -128,6 +143,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("preprocess")
     latent = model.encode(x)
     watch.lap("encoder")
+    novelty = model.novelty(x, latent)
+    watch.lap("novelty")
     logits = merge_mirrors(model.classify(latent), model.mirror)[0]
     watch.lap("classifier")
     kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
@@ -142,7 +159,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
                              timings_ms=watch.timings_ms,
                              cutout={"method": cutout.method, "box": shown, "fraction": round(cutout.fraction, 4)},
-                             warnings=[cutout.warning] if cutout.warning else [], kappa=projected)
+                             warnings=warnings(cutout, novelty), kappa=projected, novelty=novelty)
 
 
 def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
@@ -183,6 +200,7 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
         "mirror": result.model.mirror,
         "background": result.background,
         "cutout": result.cutout,
+        "novelty": None if result.novelty is None else round(result.novelty, 4),
         "warnings": result.warnings,
         "timings_ms": {},
         "mesh": _mesh_json(m.final, m.faces),

@@ -34,6 +34,7 @@ from service.registry.digest import sha256_file
 MANIFEST = "manifest.json"
 ENCODER, CLASSIFIER, REGRESSOR, GRAPH = "encoder.onnx", "classifier.onnx", "regressor.onnx", "graph.npz"
 REQUIRED_FILES = (ENCODER, CLASSIFIER, REGRESSOR, GRAPH)
+DECODER = "decoder.onnx"  # optional: the CAE's decoder, for the service's input-novelty score
 LATENT = 2048
 LABEL_PATTERN = r"^[A-Za-z0-9._-]{1,64}$"
 _SHA256 = r"^[0-9a-f]{64}$"

@@ -47,10 +47,15 @@ and `alphas` in the JSON answer are the projected values). When the cut-out fail
 sliver, or nearly the whole image) the JSON answer's `warnings` says so and `cutout` says what was
 used instead.
 
+**Novelty.** `novelty` (and `X-Input-Novelty`) says how far the input is from the images the
+networks were trained on: the autoencoder's reconstruction error of the network's input over its
+mean on the synthetic test set (about 1 for a render like the training images, larger is
+farther). Above 4 the answer carries a warning; it is still a mesh.
+
 Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
-`X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
-`Server-Timing` (per stage: decode, background, preprocess, encoder, classifier, regressor,
-geometry, export).
+`X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
+`Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
+regressor, geometry, export).
 """
 
 
@@ -60,6 +65,8 @@ RESPONSE_HEADERS = {
     "X-Template-Index": {"description": "the selected graph node", "schema": {"type": "integer"}},
     "X-Template-Confidence": {"description": "the classifier's probability of the selected node",
                               "schema": {"type": "number"}},
+    "X-Input-Novelty": {"description": "the JSON answer's novelty (absent when the bundle has no decoder)",
+                        "schema": {"type": "number"}},
     "X-Cutout": {"description": "how the object was cut out (none, white-border, grabcut, mask, alpha, ...)",
                  "schema": {"type": "string"}},
     "X-Warnings": {"description": "how many warnings the JSON answer's `warnings` holds",
@@ -136,6 +143,7 @@ def reconstruct(
         "X-Template-Index": str(result.prediction.node),
         "X-Template-Confidence": f"{result.prediction.confidence:.4f}",
         "X-Cutout": result.background,
+        **({"X-Input-Novelty": f"{result.novelty:.4f}"} if result.novelty is not None else {}),
         "X-Warnings": str(len(result.warnings)),
         "Server-Timing": server_timing(result.timings_ms),
     }

@@ -34,7 +34,8 @@ def test_metrics(client, png, tmp_path, bundle_cache):
     assert 'image2mesh_requests_total{method="POST",route="/reconstruct",status="200"} 1.0' in text
     assert 'image2mesh_errors_total{route="/reconstruct",status="400"} 1.0' in text
     assert 'image2mesh_request_duration_seconds_bucket{le="0.5",method="POST",route="/reconstruct"}' in text
-    for stage in ("decode", "background", "preprocess", "encoder", "classifier", "regressor", "geometry", "export"):
+    for stage in ("decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "geometry",
+                  "export"):
         assert f'image2mesh_stage_duration_seconds_count{{stage="{stage}"}} 1.0' in text
     assert 'image2mesh_active_model_info{category="car",version="1"} 1.0' in text
     assert 'image2mesh_reconstructions_total{category="car",format="glb",version="1"} 1.0' in text

@@ -35,7 +35,7 @@ def test_grabcut_finds_the_object_and_whitens_the_rest():
 
 def test_the_bounded_working_size_agrees_with_full_resolution():
     img, truth = photo(seed=1)
-    small = grabcut_mask(img, BackgroundParams(work_side=112))
+    small = grabcut_mask(img, BackgroundParams(work_side=96))
     full = grabcut_mask(img, BackgroundParams(work_side=max(img.shape)))
     assert small.shape == full.shape == img.shape
     assert iou(small, full) > 0.93 and iou(small, truth) > 0.9

@@ -52,11 +52,21 @@ def test_a_box_outside_the_image_is_refused_and_one_inside_maps_onto_the_working
         work_box((0, 0, 3001, 10), photo)
 
 
-def test_a_large_jpeg_is_decoded_small_inside_the_decoder():
+def test_a_large_jpeg_is_decoded_small_inside_the_decoder(monkeypatch):
     big = encode(np.full((4032, 3024, 3), 128, np.uint8), "JPEG", quality=80)
-    photo = decode_photo(big, max_bytes=BIG, max_pixels=BIG)
-    assert max(photo.gray.shape) == 1024 and photo.size == (3024, 4032)
+    loaded = []
+    real_load = Image.Image.load
+
+    def load(self):  # the size the decoder really produced, before any resize
+        out = real_load(self)
+        loaded.append(self.size)
+        return out
+
+    monkeypatch.setattr(Image.Image, "load", load)
+    photo = decode_photo(big, max_bytes=BIG, max_pixels=BIG, max_side=768)
+    assert max(photo.gray.shape) == 768 and photo.size == (3024, 4032)
     assert photo.rgb.shape == photo.gray.shape + (3,)
+    assert (756, 1008) in loaded and (3024, 4032) not in loaded  # 1/4 inside the decoder, never whole
 
 
 def test_exif_rotation_swaps_the_displayed_size_before_the_box_is_checked():

@@ -37,8 +37,8 @@ def test_the_pipeline_is_the_networks_then_the_geometry(model):
     np.testing.assert_allclose(result.prediction.kappa, kappa, rtol=1e-6, atol=1e-7)
     expected = reconstruct(model.graph, int(np.argmax(logits)), kappa, dp_bounds=model.dp_bounds)
     np.testing.assert_allclose(result.mesh.final, expected.final, atol=1e-9)
-    assert list(result.timings_ms) == ["decode", "background", "preprocess", "encoder", "classifier", "regressor",
-                                       "geometry"]
+    assert list(result.timings_ms) == ["decode", "background", "preprocess", "encoder", "novelty", "classifier",
+                                       "regressor", "geometry"]
 
 
 def _single_pass(model, x):
