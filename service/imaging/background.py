@@ -10,7 +10,10 @@ Modes:
   Where GrabCut starts from:
 
   * the client's box, when given: GrabCut runs on the box grown by ``box_margin`` of its size on
-    each side, initialised with the box itself, and nothing outside that region is object;
+    each side, initialised with the box itself, and nothing outside that region is object. When
+    that keeps nothing (or an implausible part), it runs once more with the centre of the box
+    (an ellipse of ``box_core`` of its size) marked as sure object: on a dark car in a dark
+    street the rectangle alone lets the background colours win;
   * otherwise the ``init`` of ``BackgroundParams``: ``inset`` (the default: a rectangle
     ``rect_margin`` inside each side of the image) or ``contrast``: the pixels whose colour is far
     from every colour of the image border (k-means clusters of the border strip, Otsu's threshold
@@ -58,6 +61,7 @@ class BackgroundParams:
     rect_margin: float = 0.05  # of each side, at least one pixel (the ``inset`` initialisation)
     work_side: int = 96  # GrabCut's working image, longer side in pixels
     box_margin: float = 0.15  # the region around a client box, of the box's size on each side
+    box_core: float = 0.2  # semi-axes of the sure-object ellipse of the second try, of the box's size
     init: GrabCutInit = "inset"
     contrast_clusters: int = 6  # k-means colours of the border strip (``contrast``)
     contrast_min_rect: float = 0.1  # a smaller ``contrast`` rectangle (of the image) falls back to ``inset``
@@ -152,11 +156,13 @@ def contrast_rect(work: np.ndarray, params: BackgroundParams = DEFAULT_PARAMS) -
 
 
 def grabcut_mask(image: np.ndarray, params: BackgroundParams = DEFAULT_PARAMS, *,
-                 rect: Box | None = None) -> np.ndarray:
+                 rect: Box | None = None, core: float = 0.0) -> np.ndarray:
     """(H, W) bool foreground of ``image`` ((H, W) grey or (H, W, 3) RGB, uint8) by GrabCut on a
     working copy at most ``params.work_side`` on its longer side.
 
-    rect : GrabCut's initial rectangle in image pixels; None: the ``params.init`` one."""
+    rect : GrabCut's initial rectangle in image pixels; None: the ``params.init`` one.
+    core : with ``rect``, the semi-axes (of the rectangle's size) of a central ellipse that is
+    sure object; 0: none, a plain rectangle initialisation."""
     h, w = image.shape[:2]
     scale = min(1.0, params.work_side / max(h, w))
     work = image if scale == 1.0 else cv2.resize(image, (max(1, round(w * scale)), max(1, round(h * scale))),
@@ -176,7 +182,16 @@ def grabcut_mask(image: np.ndarray, params: BackgroundParams = DEFAULT_PARAMS, *
     mask = np.zeros((wh, ww), np.uint8)
     bgd, fgd = np.zeros((1, 65), np.float64), np.zeros((1, 65), np.float64)
     cv2.setRNGSeed(0)  # GrabCut's GMM initialisation draws from OpenCV's (thread-local) RNG
-    cv2.grabCut(work, mask, init, bgd, fgd, params.iterations, cv2.GC_INIT_WITH_RECT)
+    if core > 0 and rect is not None:
+        x, y, bw, bh = init
+        mask[:] = cv2.GC_BGD
+        mask[y:y + bh, x:x + bw] = cv2.GC_PR_FGD
+        yy, xx = np.mgrid[:wh, :ww]
+        inner = ((xx - x - bw / 2) / max(core * bw, 0.5)) ** 2 + ((yy - y - bh / 2) / max(core * bh, 0.5)) ** 2 <= 1
+        mask[inner] = cv2.GC_FGD
+        cv2.grabCut(work, mask, init, bgd, fgd, params.iterations, cv2.GC_INIT_WITH_MASK)  # rect unused
+    else:
+        cv2.grabCut(work, mask, init, bgd, fgd, params.iterations, cv2.GC_INIT_WITH_RECT)
     fg = ((mask == cv2.GC_FGD) | (mask == cv2.GC_PR_FGD)).astype(np.float32)
     if scale != 1.0:
         fg = cv2.resize(fg, (w, h), interpolation=cv2.INTER_LINEAR)
@@ -217,8 +232,12 @@ def remove_background(gray: np.ndarray, mode: BackgroundMode, params: Background
     h, w = gray.shape
     rx0, ry0, rx1, ry1 = _region(box, gray.shape, params.box_margin) if box is not None else (0, 0, w, h)
     init = None if box is None else (box[0] - rx0, box[1] - ry0, box[2] - rx0, box[3] - ry0)
-    part = grabcut_mask(source[ry0:ry1, rx0:rx1], params, rect=init)
+    region = source[ry0:ry1, rx0:rx1]
+    part = grabcut_mask(region, params, rect=init)
     fraction = float(part.mean())
+    if box is not None and not params.min_fraction <= fraction <= params.max_fraction and params.box_core > 0:
+        part = grabcut_mask(region, params, rect=init, core=params.box_core)
+        fraction = float(part.mean())
     if fraction < params.min_fraction or fraction > params.max_fraction:
         kind: CutoutMethod = "grabcut-empty" if not part.any() else "grabcut-implausible"
         what = "kept nothing" if not part.any() else (

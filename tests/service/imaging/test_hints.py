@@ -1,12 +1,13 @@
 """The client's box and mask, and the bounded working image they are mapped onto."""
 import io
+from dataclasses import replace
 
 import numpy as np
 import pytest
 from PIL import Image
 
 from service.errors import InvalidField
-from service.imaging.background import remove_background
+from service.imaging.background import DEFAULT_PARAMS, remove_background
 from service.imaging.decode import decode_photo
 from service.imaging.hints import decode_mask, parse_box, work_box
 from tests.service.helpers import encode
@@ -106,3 +107,29 @@ def test_an_empty_cut_out_says_so_instead_of_passing_silently():
     flat = np.full((120, 160), 128, np.uint8)
     cut = remove_background(flat, "grabcut")
     assert cut.mask is None and cut.method in ("grabcut-empty", "grabcut-implausible") and cut.warning
+
+
+def low_contrast(seed: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """RGB (300, 400, 3): a dark ellipse on a barely lighter noisy ground with blobs of its own colour
+    around it (a dark car in a dark street); (image, true mask)."""
+    rng = np.random.default_rng(seed)
+    h, w = 300, 400
+    yy, xx = np.mgrid[:h, :w]
+    img = 60 + rng.normal(0, 20, (h, w, 3))
+    obj = ((yy - 150) / 60.0) ** 2 + ((xx - 200) / 90.0) ** 2 <= 1
+    img[obj] = 40 + rng.normal(0, 20, (obj.sum(), 3))
+    for _ in range(6):
+        cy, cx, r = rng.integers(0, h), rng.integers(0, w), rng.integers(10, 30)
+        blob = ((yy - cy) ** 2 + (xx - cx) ** 2 <= r * r) & ~obj
+        img[blob] = 40 + rng.normal(0, 20, (blob.sum(), 3))
+    return np.clip(img, 0, 255).astype(np.uint8), obj
+
+
+def test_when_the_box_rectangle_keeps_nothing_its_centre_is_taken_as_object():
+    img, obj = low_contrast()
+    gray = img.mean(axis=2).astype(np.uint8)
+    box = (105, 85, 295, 215)
+    plain = remove_background(gray, "grabcut", replace(DEFAULT_PARAMS, box_core=0.0), colour=img, box=box)
+    assert plain.method == "grabcut-empty"  # the rectangle alone: the background colours win
+    cut = remove_background(gray, "grabcut", colour=img, box=box)
+    assert cut.method == "grabcut" and cut.warning is None and iou(cut.mask, obj) > 0.9
