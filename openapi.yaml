@@ -1033,7 +1033,8 @@ components:
         template_confidence:
           type: number
           title: Template Confidence
-          description: softmax probability of node c
+          description: 'probability of node c: softmax(logits / T), T the bundle''s calibrated temperature
+            (manifest calibration; 1 without)'
         ffd_displacements:
           items:
             items:

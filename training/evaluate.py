@@ -67,6 +67,12 @@ class EvalSettings:
     seed: int = 0
     calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.blend_gain)
     node_gain_draws: int = 30  # fresh draws a node that export fits the node shrink gains on (training.node_gains)
+    #: fresh draws that export fits the softmax temperature on (training.calibration); 6 x the above
+    confidence_samples: int | None = None
+
+    @property
+    def confidence_draws(self) -> int:
+        return 6 * self.calibration_samples if self.confidence_samples is None else self.confidence_samples
 
 
 def write_json(path: Path, obj: Any) -> Path:

@@ -163,7 +163,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
               config: dict[str, Any], log: dict[str, Any], options: dict[str, Any], setup: str = "final",
               source: dict[str, Any] | None = None, blend: dict[str, Any] | None = None,
               mirror: bool = False, shrink: dict[str, Any] | None = None,
-              prior: dict[str, Any] | None = None) -> dict[str, Any]:
+              prior: dict[str, Any] | None = None, calibration: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
     stages = log.get("stages", {})
     return {
@@ -195,7 +195,17 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "inference": {"mirror": bool(mirror)},
         "shrink": shrink or {"node_gains": None, "calibration": None},
         "prior": prior or {},
+        "calibration": calibration or {"temperature": 1.0},
     }
+
+
+def calibrate_confidence(staging: Path, data_dir: Path, graph_path: Path, samples: int) -> dict[str, Any]:
+    """``manifest.calibration``: the softmax temperature on fresh samples (``training.calibration``)."""
+    from training.calibration import calibrate_bundle
+    from training.data.write import settings_from_manifest
+
+    settings = settings_from_manifest(json.loads((Path(data_dir) / "manifest.json").read_text()))
+    return calibrate_bundle(staging, settings, load_graph(graph_path), samples=samples)
 
 
 def prior_section(graph_path: Path, sampler: dict[str, Any] | None) -> dict[str, Any]:
@@ -327,6 +337,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
         blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
         shrink: dict[str, Any] = {"node_gains": None, "calibration": None}
         prior = prior_section(graph_path, config["data"].get("sampler"))
+        calibration: dict[str, Any] | None = None
 
         def finish(metrics: dict[str, Any]) -> None:
             files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
@@ -334,7 +345,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
                                                             metrics=metrics, config=config, log=log,
                                                             options=options, setup=setup, source=src.origin,
                                                             blend=blend, mirror=mirror, shrink=shrink,
-                                                            prior=prior))
+                                                            prior=prior, calibration=calibration))
 
         finish({})
         if node_gains:  # fitted on fresh samples through the files just written
@@ -345,9 +356,11 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
         if blend_gain is None:  # picked on fresh samples through the files just written
             from training.blend_gain import calibrate
 
-            calibration = calibrate(staging, data_dir, graph_path, samples=settings.calibration_samples)
-            blend = {"gain": calibration.pop("gain"), "calibration": calibration}
+            picked = calibrate(staging, data_dir, graph_path, samples=settings.calibration_samples)
+            blend = {"gain": picked.pop("gain"), "calibration": picked}
             finish({})
+        calibration = calibrate_confidence(staging, data_dir, graph_path, settings.confidence_draws)
+        finish({})
         evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
         if quantize or graph_float16:
             reference = evaluation.metrics

@@ -169,6 +169,30 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_recalibrate(args: argparse.Namespace) -> int:
+    from service.registry.bundle import read_manifest
+    from training.calibration import recalibrate
+    from training.data.sampler import SamplerSettings
+    from training.data.write import DataSettings
+
+    t0 = time.perf_counter()
+    manifest = read_manifest(args.bundle)
+    recorded = dict(manifest.training.get("data_sampler") or {})
+    known = set(SamplerSettings.__dataclass_fields__)
+    sampler_settings = SamplerSettings(**{k: v for k, v in recorded.items() if k in known})
+    settings = DataSettings(seed=int(manifest.training.get("seed", 0)), sampler=sampler_settings,
+                            render_scale=args.render_scale)
+    out = recalibrate(args.bundle, args.out, args.version, settings, samples=args.samples)
+    c = json.loads((out / "manifest.json").read_text())["calibration"]
+    pr = c.get("projection", {})
+    print(f"recalibrate: {out}: temperature {c.get('temperature')}, ECE {c.get('ece', {}).get('before')} -> "
+          f"{c.get('ece', {}).get('after')}, NLL {c.get('nll', {}).get('before')} -> {c.get('nll', {}).get('after')}; "
+          f"projection: dist3d {pr.get('without', {}).get('dist3d')} -> {pr.get('with', {}).get('dist3d')}, "
+          f"IoU {pr.get('without', {}).get('iou')} -> {pr.get('with', {}).get('iou')} "
+          f"({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
 def _graph_step(args: argparse.Namespace, p: BuildPreset, folder: Path) -> Path:
     from service.geometry.graph import save_graph
     from training.graph.build import GraphSettings, InputMesh, build_graph
@@ -339,6 +363,16 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    help="other bundles (e.g. with options beyond the paper) whose metrics the report shows beside")
     _eval_options(v)
     v.set_defaults(func=cmd_evaluate)
+
+    c = sub.add_parser("recalibrate", help="a new version of a bundle with its confidence calibrated (softmax "
+                                           "temperature) and its prior's bounds, on fresh synthetic samples")
+    c.add_argument("bundle", type=Path)
+    c.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    c.add_argument("--version", required=True, help="the new version's label")
+    c.add_argument("--samples", type=int, default=600, help="fresh draws (half fit the temperature; default 600)")
+    c.add_argument("--render-scale", type=int, default=1,
+                   help="the data set's render scale (the bundle's report says: 256 x 192 is 1)")
+    c.set_defaults(func=cmd_recalibrate)
 
     b = sub.add_parser("build", help="shapes/meshes -> graph -> data -> train -> export -> evaluate")
     b.add_argument("category", help=f"one of {', '.join(CATEGORIES)} (any name with --meshes)")

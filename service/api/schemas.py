@@ -93,7 +93,8 @@ class ReconstructionPublic(BaseModel):
     model_version: str
     template_index: int = Field(description="the selected graph node c")
     template_name: str = Field(description="the source model of node c")
-    template_confidence: float = Field(description="softmax probability of node c")
+    template_confidence: float = Field(description="probability of node c: softmax(logits / T), T the bundle's "
+                                                   "calibrated temperature (manifest calibration; 1 without)")
     ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order, as "
                                                     "regressed and projected onto the prior (before the node "
                                                     "shrink of node_gain)")

@@ -24,10 +24,12 @@ from service.registry.digest import sha256_file
 
 @dataclass(frozen=True)
 class Prediction:
-    """The networks' answer for one image: logits (K,), kappa (96 + K,), both float32."""
+    """The networks' answer for one image: logits (K,), kappa (96 + K,), both float32; the
+    bundle's softmax temperature (``manifest.calibration``) for the confidence."""
 
     logits: np.ndarray
     kappa: np.ndarray
+    temperature: float = 1.0
 
     @property
     def node(self) -> int:
@@ -36,8 +38,9 @@ class Prediction:
 
     @property
     def confidence(self) -> float:
-        """Softmax probability of the selected template."""
-        z = self.logits.astype(np.float64) - float(np.max(self.logits))
+        """Calibrated softmax probability of the selected template, ``softmax(logits / T)[node]``."""
+        z = self.logits.astype(np.float64) / self.temperature
+        z = z - float(np.max(z))
         p = np.exp(z)
         return float(p[self.node] / p.sum())
 

@@ -149,7 +149,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("classifier")
     kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
     watch.lap("regressor")
-    prediction = Prediction(logits=logits, kappa=kappa)
+    prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.calibration.temperature)
     node = prediction.node
     projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)
     mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node),

@@ -132,6 +132,13 @@ class PriorSpec(_Open):
         return prior_dp_bounds(pairwise_dp)
 
 
+class CalibrationSpec(_Open):
+    """The classifier's calibration: ``template_confidence`` is ``softmax(logits / temperature)`` of
+    the selected node (``training.calibration``); absent: temperature 1, the raw softmax."""
+
+    temperature: float = Field(default=1.0, gt=0, le=1000)
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
@@ -155,6 +162,7 @@ class BundleManifest(_Open):
     inference: InferenceSpec = Field(default_factory=InferenceSpec)  # optional: absent means one pass
     shrink: ShrinkSpec = Field(default_factory=ShrinkSpec)  # optional: absent means no node shrink
     prior: PriorSpec = Field(default_factory=PriorSpec)  # optional: absent means bounds from the graph
+    calibration: CalibrationSpec = Field(default_factory=CalibrationSpec)  # optional: absent means T = 1
 
     @field_validator("category", "version")
     @classmethod

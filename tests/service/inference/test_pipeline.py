@@ -141,3 +141,11 @@ def test_node_shrink_gains_are_applied_to_the_selected_node(bundle_cache, tmp_pa
     np.testing.assert_allclose(shrunk.mesh.final, base.mesh.template, atol=1e-9)  # gain 0: the template itself
     assert result_json(shrunk, stages=False)["node_gain"] == 0.0
     assert result_json(base, stages=False)["node_gain"] == 1.0
+
+
+def test_the_confidence_is_the_softmax_at_the_bundles_temperature():
+    logits = np.array([0.0, np.log(3.0)], np.float32)
+    assert Prediction(logits=logits, kappa=np.zeros(98, np.float32)).confidence == pytest.approx(0.75)
+    # T = 2: softmax(logits / 2) = (1, sqrt 3) / (1 + sqrt 3)
+    hot = Prediction(logits=logits, kappa=np.zeros(98, np.float32), temperature=2.0)
+    assert hot.confidence == pytest.approx(np.sqrt(3) / (1 + np.sqrt(3)), rel=1e-6) and hot.node == 1
