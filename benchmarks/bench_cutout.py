@@ -160,11 +160,12 @@ def table_photos(photos: Path) -> None:
 
 def table_work_size(samples) -> None:
     print("\n## 3. Working size: the mask at 96 px against GrabCut at 512 px (same initialisation)\n")
-    print("| initialisation | IoU median | IoU min | ms at 96 | ms at 512 |")
-    print("|---|---|---|---|---|")
-    for init in ("contrast", "box"):
-        ious, small_ms, big_ms = [], [], []
-        for rgb, gray, _mask, box in samples:
+    print("| initialisation | IoU 96 vs 512, median | min | true-mask IoU at 96 | at 512 | ms at 96 | ms at 512 |")
+    print("|---|---|---|---|---|---|---|")
+    for init in ("inset", "contrast", "box"):
+        ious, small_ms, big_ms, t_small, t_big = [], [], [], [], []
+        for rgb, gray, mask, box in samples:
+            truth = cv2.resize(mask.astype(np.uint8), (640, 480), interpolation=cv2.INTER_NEAREST).astype(bool)
             g2 = cv2.resize(gray, (640, 480), interpolation=cv2.INTER_LINEAR)
             c2 = cv2.resize(rgb, (640, 480), interpolation=cv2.INTER_LINEAR)
             b2 = tuple(2 * v for v in box)
@@ -172,10 +173,12 @@ def table_work_size(samples) -> None:
             full, tf = timed(cut, g2, c2, init, b2, work_side=512)
             if small.mask is not None and full.mask is not None:
                 ious.append(iou(small.mask, full.mask))
+            t_small.append(iou(small.mask, truth) if small.mask is not None else 0.0)
+            t_big.append(iou(full.mask, truth) if full.mask is not None else 0.0)
             small_ms.append(ts)
             big_ms.append(tf)
-        print(f"| {init} | {np.median(ious):.3f} | {min(ious):.3f} | {statistics.median(small_ms):.1f} | "
-              f"{statistics.median(big_ms):.1f} |")
+        print(f"| {init} | {np.median(ious):.3f} | {min(ious):.3f} | {np.median(t_small):.3f} | "
+              f"{np.median(t_big):.3f} | {statistics.median(small_ms):.1f} | {statistics.median(big_ms):.1f} |")
 
 
 def jpeg_of(rgb: np.ndarray, width: int, height: int) -> bytes:

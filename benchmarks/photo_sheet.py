@@ -1,117 +1,173 @@
-"""A contact sheet of real photos through the service's pipeline: photo with its box | the network's
-input (the cut-out) | the mesh from two views | template, confidence, novelty, warnings, time.
+"""Contact sheets of real photos through the service's pipeline, one JPEG per category: the photo with
+its box | the network's input (the cut-out) | the mesh from two views | template, confidence,
+novelty, warnings and time; with ``--before``, the same columns of an earlier run beside them.
 
 With the project installed with its training extras (``make venv``)::
 
-    python benchmarks/photo_sheet.py PHOTOS OUT.png [--box | --no-box] [--code-root DIR] [--max-mp 10]
+    python benchmarks/photo_sheet.py PHOTOS OUTDIR [--no-box] [--dump RUN.npz] [--before OLD.npz]
+    python benchmarks/photo_sheet.py PHOTOS /tmp/x --code-root OLD_CHECKOUT --no-box --dump OLD.npz
 
 PHOTOS is a folder in the layout of the project's photo set (``images/`` and ``boxes.csv``:
-``image,category,x0,y0,x1,y1,...``); one row of the sheet per boxed object, reconstructed with the
-newest shipped bundle of its category, ``background=auto``. ``--box`` sends the object's box (the
-``box`` field of ``POST /reconstruct``); ``--code-root`` imports ``service`` from another checkout
-(an older commit, for a before/after pair: it is called without a box there, as the old API had
-none). Photos above ``--max-mp`` megapixels are left out (the old code took minutes on them).
+``image,category,x0,y0,x1,y1,...``); one row per boxed object, reconstructed with the newest bundle
+of its category in ``models/``, ``background=auto``, sending the object's box unless ``--no-box``.
+``--code-root`` imports ``service`` from another checkout (an older commit: called without a box,
+as the old API had none); ``--dump`` keeps a run's rows for a later ``--before``. Photos above
+``--max-mp`` megapixels (default 50) are left out (the old code took minutes on large ones).
 """
 from __future__ import annotations
 
 import argparse
 import csv
+import json
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
-import trimesh
 from PIL import Image, ImageDraw
 
 ROOT = Path(__file__).resolve().parents[1]
-THUMB = 200
+THUMB_W, ROW_H = 180, 135
+
+
+def run(photos: Path, code_root: Path, use_box: bool, max_mp: float) -> list[dict]:
+    """One dict a boxed object: image, category, net (220, 220) uint8, vertices, faces, text."""
+    sys.path.insert(0, str(code_root))
+    sys.path.insert(1, str(ROOT))
+    import service.inference.pipeline as pipeline
+    from service.inference.model import load_model
+    from service.inference.sessions import SessionConfig
+    from service.registry.bundle import newest_shipped
+
+    seen: list[np.ndarray] = []  # the network's input of the last request, as the pipeline made it
+    preprocess = pipeline.preprocess
+    pipeline.preprocess = lambda *a, **k: seen.append(preprocess(*a, **k)) or seen[-1]  # type: ignore[assignment]
+    models: dict = {}
+    limits = pipeline.ImageLimits(max_bytes=10**9, max_pixels=10**9)
+    rows = []
+    for r in csv.DictReader((photos / "boxes.csv").open()):
+        path, cat = photos / "images" / r["image"], r["category"]
+        box = tuple(int(r[k]) for k in ("x0", "y0", "x1", "y1"))
+        with Image.open(path) as im:
+            mp = im.size[0] * im.size[1] / 1e6
+        row = {"image": r["image"], "category": cat, "box": box}
+        if mp > max_mp:
+            rows.append(row | {"text": f"{mp:.1f} MP: left out (over {max_mp:g} MP)"})
+            continue
+        if cat not in models:
+            models[cat] = load_model(newest_shipped(ROOT / "models", cat), SessionConfig())
+        model = models[cat]
+        t0 = time.perf_counter()
+        kw = {"box": box} if use_box else {}
+        result = pipeline.reconstruct_image(model, path.read_bytes(), background="auto", limits=limits, **kw)
+        ms = (time.perf_counter() - t0) * 1e3
+        p = result.prediction
+        novelty = getattr(result, "novelty", None)
+        warnings = getattr(result, "warnings", [])
+        text = (f"{model.graph.nodes[p.node].name}\np = {p.confidence:.2f}"
+                + (f", novelty {novelty:.1f}" if novelty is not None else "")
+                + f"\n{result.background}, {ms:.0f} ms"
+                + "".join(f"\n! {w.split(':')[0]}" for w in warnings))
+        rows.append(row | {"net": seen[-1], "vertices": result.mesh.final, "faces": result.mesh.faces, "text": text})
+        print(f"{r['image']} {cat}: {text.replace(chr(10), ' | ')}", flush=True)
+    return rows
+
+
+def dump(rows: list[dict], path: Path) -> None:
+    arrays = {}
+    for i, r in enumerate(rows):
+        for k in ("net", "vertices", "faces"):
+            if k in r:
+                arrays[f"{i}_{k}"] = r[k]
+    meta = [{k: r[k] for k in ("image", "category", "box", "text")} for r in rows]
+    np.savez_compressed(path, meta=json.dumps(meta), **arrays)
+
+
+def load(path: Path) -> list[dict]:
+    z = np.load(path, allow_pickle=False)
+    rows = json.loads(str(z["meta"]))
+    for i, r in enumerate(rows):
+        for k in ("net", "vertices", "faces"):
+            if f"{i}_{k}" in z.files:
+                r[k] = z[f"{i}_{k}"]
+    return rows
+
+
+def _views(r: dict) -> list[Image.Image]:
+    import trimesh
+
+    from training.data.render import MeshRenderer, View
+
+    if "vertices" not in r:
+        return []
+    renderer = MeshRenderer(trimesh.Trimesh(r["vertices"], r["faces"], process=False), width=THUMB_W,
+                            height=ROW_H - 10)
+    return [Image.fromarray(renderer.render(View(azimuth=a, elevation=e))).convert("RGB")
+            for a, e in ((35, 20), (90, 5))]
+
+
+def _block(sheet: Image.Image, draw: ImageDraw.ImageDraw, r: dict, x: int, y: int) -> int:
+    if "net" in r:
+        sheet.paste(Image.fromarray(r["net"]).resize((ROW_H - 10, ROW_H - 10)).convert("RGB"), (x + 5, y + 5))
+    x += ROW_H
+    for v in _views(r):
+        sheet.paste(v, (x, y + 5))
+        x += THUMB_W
+    if "vertices" not in r:
+        x += 2 * THUMB_W
+    draw.text((x + 4, y + 6), r["text"], fill=(0, 0, 0))
+    return x + 170
+
+
+def compose(photos: Path, rows: list[dict], before: list[dict] | None, out_dir: Path) -> list[Path]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for cat in dict.fromkeys(r["category"] for r in rows):
+        mine = [(i, r) for i, r in enumerate(rows) if r["category"] == cat]
+        width = THUMB_W + (2 if before else 1) * (ROW_H + 2 * THUMB_W + 170)
+        sheet = Image.new("RGB", (width, 24 + ROW_H * len(mine)), "white")
+        draw = ImageDraw.Draw(sheet)
+        heads = ["photo and box"] + (["before: cut-out | mesh", "after"] if before else ["cut-out | mesh"])
+        xs = [0, THUMB_W] + ([THUMB_W + ROW_H + 2 * THUMB_W + 170] if before else [])
+        for x, h in zip(xs, heads, strict=True):
+            draw.text((x + 4, 6), h, fill=(90, 90, 90))
+        for k, (i, r) in enumerate(mine):
+            y = 24 + k * ROW_H
+            with Image.open(photos / "images" / r["image"]) as im:
+                thumb = im.convert("RGB")
+                ImageDraw.Draw(thumb).rectangle(tuple(r["box"]), outline=(255, 40, 40), width=max(2, im.size[0] // 120))
+                thumb.thumbnail((THUMB_W - 4, ROW_H - 6))
+            sheet.paste(thumb, (2, y + 3))
+            x = THUMB_W
+            if before:
+                x = _block(sheet, draw, before[i], x, y)
+            _block(sheet, draw, r, x, y)
+            draw.line([(0, y + ROW_H - 1), (width, y + ROW_H - 1)], fill=(210, 210, 210))
+        path = out_dir / f"{cat}.jpg"
+        tmp = path.with_suffix(".tmp.jpg")
+        sheet.save(tmp, quality=82)
+        tmp.replace(path)
+        paths.append(path)
+    return paths
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("photos", type=Path)
-    ap.add_argument("out", type=Path)
+    ap.add_argument("out", type=Path, help="folder for <category>.jpg")
     ap.add_argument("--box", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--code-root", type=Path, default=ROOT)
-    ap.add_argument("--max-mp", type=float, default=10.0)
-    ap.add_argument("--limit", type=int, default=None, help="first N boxed objects only")
+    ap.add_argument("--max-mp", type=float, default=50.0)
+    ap.add_argument("--dump", type=Path, default=None, help="keep this run's rows here (npz)")
+    ap.add_argument("--before", type=Path, default=None, help="rows of an earlier run (--dump) to show beside")
     args = ap.parse_args()
-    sys.path.insert(0, str(args.code_root))
-    sys.path.insert(1, str(ROOT))
-    import service.inference.pipeline as pipeline
-    from service.inference.model import load_model
-    from service.inference.pipeline import ImageLimits, reconstruct_image
-    from service.inference.sessions import SessionConfig
-    from service.registry.bundle import newest_shipped
-    from training.data.render import MeshRenderer, View
-
-    seen: list[np.ndarray] = []  # the network's input of the last request, as the pipeline made it
-    preprocess = pipeline.preprocess
-    pipeline.preprocess = lambda *a, **k: seen.append(preprocess(*a, **k)) or seen[-1]  # type: ignore[assignment]
-    rows = list(csv.DictReader((args.photos / "boxes.csv").open()))[: args.limit]
-    models: dict = {}
-    limits = ImageLimits(max_bytes=10**9, max_pixels=10**9)
-    tiles = []
-    for r in rows:
-        path = args.photos / "images" / r["image"]
-        with Image.open(path) as im:
-            size = im.size
-            photo = im.convert("RGB")
-        box = tuple(int(r[k]) for k in ("x0", "y0", "x1", "y1"))
-        cat = r["category"]
-        if cat not in models:
-            models[cat] = load_model(newest_shipped(ROOT / "models", cat), SessionConfig())
-        model = models[cat]
-        thumb = photo.copy()
-        ImageDraw.Draw(thumb).rectangle(box, outline=(255, 40, 40), width=max(2, size[0] // 150))
-        thumb.thumbnail((THUMB, THUMB))
-        if size[0] * size[1] > args.max_mp * 1e6:
-            tiles.append((thumb, None, None, f"{cat}: {size[0]} x {size[1]}, left out (over {args.max_mp:g} MP)"))
-            continue
-        data = path.read_bytes()
-        t0 = time.perf_counter()
-        kw = {"box": box} if args.box else {}
-        result = reconstruct_image(model, data, background="auto", limits=limits, **kw)
-        ms = (time.perf_counter() - t0) * 1e3
-        net = Image.fromarray(seen[-1])
-        mesh = trimesh.Trimesh(result.mesh.final, result.mesh.faces, process=False)
-        renderer = MeshRenderer(mesh, width=THUMB, height=THUMB * 3 // 4)
-        views = [Image.fromarray(renderer.render(View(azimuth=a, elevation=e))) for a, e in ((35, 20), (90, 5))]
-        p = result.prediction
-        novelty = getattr(result, "novelty", None)
-        warnings = getattr(result, "warnings", [])
-        text = (f"{cat}: {model.graph.nodes[p.node].name}\np = {p.confidence:.2f}"
-                + (f", novelty {novelty:.1f}" if novelty is not None else "")
-                + f"\n{result.background}, {ms:.0f} ms"
-                + "".join(f"\n! {w.split(';')[0][:40]}" for w in warnings))
-        tiles.append((thumb, net, views, text))
-        print(f"{r['image']} {cat}: {text.replace(chr(10), ' | ')}", flush=True)
-    _sheet(tiles, args.out)
-    print(f"wrote {args.out} ({len(tiles)} rows)")
-
-
-def _sheet(tiles, out: Path) -> None:
-    cols = [THUMB, 150, THUMB, THUMB, 260]
-    row_h = THUMB * 3 // 4 + 10
-    sheet = Image.new("RGB", (sum(cols), row_h * len(tiles)), "white")
-    draw = ImageDraw.Draw(sheet)
-    for i, (thumb, net, views, text) in enumerate(tiles):
-        y = i * row_h
-        sheet.paste(thumb, (0, y))
-        x = cols[0]
-        if net is not None:
-            sheet.paste(net.resize((140, 140)).convert("RGB"), (x + 5, y + 5))
-        x += cols[1]
-        for v in views or []:
-            sheet.paste(v.convert("RGB"), (x, y))
-            x += THUMB
-        draw.text((sum(cols[:4]) + 5, y + 5), text, fill=(0, 0, 0))
-        draw.line([(0, y + row_h - 1), (sheet.width, y + row_h - 1)], fill=(200, 200, 200))
-    out.parent.mkdir(parents=True, exist_ok=True)
-    tmp = out.with_suffix(".tmp.png")
-    sheet.save(tmp)
-    tmp.replace(out)
+    rows = run(args.photos, args.code_root, args.box, args.max_mp)
+    if args.dump:
+        dump(rows, args.dump)
+    if args.code_root == ROOT:
+        before = load(args.before) if args.before else None
+        for p in compose(args.photos, rows, before, args.out):
+            print(f"wrote {p}")
 
 
 if __name__ == "__main__":

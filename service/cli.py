@@ -89,7 +89,7 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
     except OSError as e:
         raise Image2MeshError(f"{args.mask}: {e.strerror}") from None
     params = BackgroundParams(white_level=settings.white_level, white_border_fraction=settings.white_border_fraction,
-                              iterations=settings.grabcut_iterations)
+                              iterations=settings.grabcut_iterations, work_side=settings.grabcut_side)
     box = None if args.box is None else parse_box(args.box)
     result = reconstruct_image(model, data, background=args.background, params=params, box=box, mask=mask,
                                limits=ImageLimits(settings.max_image_bytes, settings.max_image_pixels))

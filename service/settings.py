@@ -26,6 +26,8 @@ variable                               meaning (default)
 ``IMAGE2MESH_ONNX_INTRA_OP_THREADS``   threads inside one ONNX op (1: requests run in parallel)
 ``IMAGE2MESH_ONNX_INTER_OP_THREADS``   threads across ops (1)
 ``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (3)
+``IMAGE2MESH_GRABCUT_SIDE``            GrabCut's working image, longer side in pixels (96: about
+                                       20 ms; 160 cuts out more exactly from a box, about 45 ms)
 ``IMAGE2MESH_WHITE_LEVEL``             a border pixel at or above this grey is white (240)
 ``IMAGE2MESH_WHITE_BORDER_FRACTION``   ``auto`` skips GrabCut when this share of the border is
                                        white (0.95)
@@ -78,6 +80,7 @@ class Settings(BaseSettings):
     onnx_inter_op_threads: int = Field(default=1, ge=0)
 
     grabcut_iterations: int = Field(default=3, ge=1, le=50)
+    grabcut_side: int = Field(default=96, ge=32, le=1024)
     white_level: int = Field(default=240, ge=0, le=255)
     white_border_fraction: float = Field(default=0.95, ge=0.0, le=1.0)
 

@@ -67,12 +67,13 @@ class EvalSettings:
     seed: int = 0
     calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.blend_gain)
     node_gain_draws: int = 30  # fresh draws a node that export fits the node shrink gains on (training.node_gains)
-    #: fresh draws that export fits the softmax temperature on (training.calibration); 6 x the above
+    #: fresh draws that export fits the softmax temperature on and checks it on, half each
+    #: (training.calibration); None: 4 x calibration_samples
     confidence_samples: int | None = None
 
     @property
     def confidence_draws(self) -> int:
-        return 6 * self.calibration_samples if self.confidence_samples is None else self.confidence_samples
+        return 4 * self.calibration_samples if self.confidence_samples is None else self.confidence_samples
 
 
 def write_json(path: Path, obj: Any) -> Path:
@@ -474,6 +475,32 @@ def _blend_section(manifest: dict[str, Any]) -> list[str]:
             f"| g | {head} |", "|---|" + "---|" * len(cal["gains"]), f"| dist_3D | {row} |", ""]
 
 
+def calibration_section(manifest: dict[str, Any]) -> list[str]:
+    """"## Confidence and the prior": the softmax temperature with ECE and NLL before and after, and
+    the full method with and without the projection onto the prior (``training.calibration``)."""
+    cal = manifest.get("calibration") or {}
+    if "ece" not in cal:
+        return []
+    pr = cal.get("projection") or {}
+    text = ["## Confidence and the prior", "",
+            f"The service's `template_confidence` is softmax(logits / T) with **T = {cal['temperature']:.3f}**, "
+            f"fitted by NLL on {cal['samples'] - cal['held_out']} fresh samples drawn like the data set's (ids from "
+            f"{cal['first_id']}, outside both splits) and checked on {cal['held_out']} more (index accuracy on them "
+            f"{100 * cal['accuracy']:.1f} %; the temperature changes no arg max). Expected calibration error "
+            f"({cal['bins']} bins) and NLL on those:", "",
+            "| | before (T = 1) | after |", "|---|---|---|",
+            f"| ECE | {cal['ece']['before']:.4f} | {cal['ece']['after']:.4f} |",
+            f"| NLL | {cal['nll']['before']:.4f} | {cal['nll']['after']:.4f} |", ""]
+    if pr:
+        text += [f"The full method on {pr['samples']} of the same draws, without and with kappa projected onto the "
+                 "prior (`service.geometry.blend.project_kappa`: dP clipped to the sampler's range, alpha on the "
+                 "simplex over the node and its neighbours), which the service, `image2mesh evaluate` and the "
+                 "figures apply:", "", "| | dist_3D | IoU |", "|---|---|---|",
+                 f"| without | {pr['without']['dist3d']:.5f} | {pr['without']['iou']:.4f} |",
+                 f"| with | {pr['with']['dist3d']:.5f} | {pr['with']['iou']:.4f} |", ""]
+    return text
+
+
 def _size_section(manifest: dict[str, Any]) -> list[str]:
     opts = manifest.get("size_options", {})
     if not opts.get("reference_metrics"):
@@ -608,7 +635,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     beats = m["full_beats_baselines"]
     lines += ["", f"Full method better than both baselines on dist_3D: **{'yes' if beats['dist3d'] else 'no'}**, "
               f"on IoU: **{'yes' if beats['iou'] else 'no'}**. Index accuracy {100 * m['accuracy']:.2f} %.", "",
-              *_shrink_section(man), *_blend_section(man), "## Size options", "", *_size_section(man)]
+              *_shrink_section(man), *_blend_section(man), *calibration_section(man), "## Size options", "",
+              *_size_section(man)]
     if compare:
         lines += ["## Options compared", "", "Each bundle's own evaluation (its manifest), on the same test "
                   "split when the notes below say nothing.", "", *compare_section(evaluation, compare)]

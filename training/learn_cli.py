@@ -44,11 +44,12 @@ class BuildPreset:
     max_degree: int
     data_count: int
     geometry_limit: int | None  # test samples whose meshes are measured (None: all)
+    confidence_samples: int = 400  # fresh draws of the softmax temperature's fit and check
 
 
 BUILD_PRESETS: dict[str, BuildPreset] = {
     "fast": BuildPreset(models=6, vertices=600, iterations=5, samples=600, min_degree=2, max_degree=3,
-                        data_count=400, geometry_limit=40),
+                        data_count=400, geometry_limit=40, confidence_samples=60),
     "standard": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
                             data_count=20000, geometry_limit=300),
     "paper": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
@@ -56,11 +57,12 @@ BUILD_PRESETS: dict[str, BuildPreset] = {
 }
 
 
-def _eval_settings(args: argparse.Namespace, default_limit: int | None = None):
+def _eval_settings(args: argparse.Namespace, default_limit: int | None = None, confidence: int | None = None):
     from training.evaluate import EvalSettings
 
     limit = args.geometry_limit if args.geometry_limit is not None else default_limit
-    return EvalSettings(geometry_limit=None if limit == 0 else limit, workers=args.workers or os.cpu_count() or 1)
+    return EvalSettings(geometry_limit=None if limit == 0 else limit, workers=args.workers or os.cpu_count() or 1,
+                        confidence_samples=confidence)
 
 
 def _train_config(args: argparse.Namespace):
@@ -107,7 +109,7 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
             report: Path | None, default_limit: int | None = None, *, setup: str = "final",
             compare: list[Path] | None = None, version: str | None = None, size_options: bool = True,
             blend_gain: float | None = None, mirror: bool | None = None,
-            node_gains: bool | None = None) -> Path:
+            node_gains: bool | None = None, confidence: int | None = None) -> Path:
     from training.evaluate import write_report
     from training.export import export_bundle
 
@@ -117,7 +119,8 @@ def _export(args: argparse.Namespace, run: Path, root: Path, data: Path | None, 
                                        quantize=args.quantize and size_options,
                                        quantized_heads=tuple(args.quantize_heads),
                                        graph_float16=args.graph_float16 and size_options,
-                                       settings=_eval_settings(args, default_limit), progress=not args.no_progress,
+                                       settings=_eval_settings(args, default_limit, confidence),
+                                       progress=not args.no_progress,
                                        setup=setup, blend_gain=gain,
                                        mirror=args.mirror if mirror is None else mirror,
                                        node_gains=args.node_gains if node_gains is None else node_gains)
@@ -257,10 +260,10 @@ def cmd_build(args: argparse.Namespace) -> int:
         paper = _export(args, out / "run", out / "paper_models", out / "data", graph, None, p.geometry_limit,
                         setup="paper", version=f"{args.version or default_version()}-paper",
                         size_options=False, blend_gain=1.0, mirror=False,
-                        node_gains=False)  # the paper's path; never shipped
+                        node_gains=False, confidence=p.confidence_samples)  # the paper's path; never shipped
         compare = [paper]
     bundle = _export(args, out / "run", out / "models", out / "data", graph, out / "report", p.geometry_limit,
-                     compare=compare)
+                     compare=compare, confidence=p.confidence_samples)
     summary = {"category": args.category, "preset": args.preset, "bundle": str(bundle),
                "seconds": round(time.perf_counter() - t_all, 1)}
     print(f"build: {json.dumps(summary)}")

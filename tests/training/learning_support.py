@@ -87,7 +87,7 @@ def tiny_bundle() -> Path:
     from training.export import export_bundle
 
     bundle, _ = export_bundle(tiny_run(), ROOT / "models", version="0.0.1-test",
-                              settings=EvalSettings(n_points=2000), progress=False)
+                              settings=EvalSettings(n_points=2000, confidence_samples=40), progress=False)
     return bundle
 
 

@@ -54,6 +54,14 @@ def test_recalibrate_writes_a_new_version_the_service_reads(tmp_path):
     assert set(cal["ece"]) == {"before", "after"} and cal["projection"]["samples"] > 0
     model = load_model(out, SessionConfig())
     assert model.manifest.calibration.temperature == pytest.approx(cal["temperature"])
+    from training.evaluate import calibration_section
+
+    section = "\n".join(calibration_section(json.loads((out / "manifest.json").read_text())))
+    assert "## Confidence and the prior" in section and f"{cal['ece']['after']:.4f}" in section
+    assert "| with |" in section and "| without |" in section
+    exported = json.loads((src / "manifest.json").read_text())["calibration"]  # export fits one too
+    assert exported["temperature"] > 0 and exported["samples"] == 40 and "## Confidence" in "".join(
+        calibration_section(json.loads((src / "manifest.json").read_text())))
     with pytest.raises(FileExistsError):
         recalibrate(src, tmp_path, "recal", settings, samples=8)
     assert [p.name for p in (tmp_path / new.category).iterdir()] == ["recal"]  # no staging left behind

@@ -126,7 +126,7 @@ def reconstruct(
     model = registry.model(name)
     request.state.log.update(category=name, model_version=model.version)
     params = BackgroundParams(white_level=settings.white_level, white_border_fraction=settings.white_border_fraction,
-                              iterations=settings.grabcut_iterations)
+                              iterations=settings.grabcut_iterations, work_side=settings.grabcut_side)
     limits = ImageLimits(max_bytes=settings.max_image_bytes, max_pixels=settings.max_image_pixels)
     object_box = parse_box(box) if box else None
     mask_data = _read_upload(mask, settings.max_image_bytes) if mask is not None else None
