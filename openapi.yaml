@@ -51,6 +51,11 @@ paths:
         mean on the synthetic test set (about 1 for a render like the training images, larger is
         farther). Above 4 the answer carries a warning; it is still a mesh.
 
+        **When busy.** Each worker runs a bounded number of reconstructions at once and queues a bounded
+        number more (`IMAGE2MESH_MAX_INFLIGHT`, `IMAGE2MESH_MAX_QUEUE`); past that the answer is 503 with
+        `Retry-After` at once, and a reconstruction that runs past its time budget
+        (`IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`) stops and answers 503 too.
+
         Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
         `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
         `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
@@ -177,7 +182,9 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '503':
-          description: no active model for the category
+          description: 'no active model for the category; or, on /reconstruct, the worker is busy (queue
+            full, no slot in time) or the work ran past its time budget: retry after the Retry-After header''s
+            seconds'
           content:
             application/problem+json:
               schema:

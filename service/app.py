@@ -19,6 +19,7 @@ from anyio import to_thread
 from fastapi import FastAPI
 from sqlalchemy import Engine
 
+from service.api.admission import AdmissionLimits, AdmissionMiddleware
 from service.api.middleware import RequestContextMiddleware
 from service.api.problems import install_problem_handlers
 from service.api.routes import health, models, reconstruct
@@ -109,6 +110,11 @@ def create_app(settings: Settings) -> FastAPI:
             return settings.max_bundle_bytes + _SMALL_BODY
         return _SMALL_BODY
 
+    limits = AdmissionLimits(max_inflight=settings.max_inflight, max_queue=settings.max_queue,
+                             queue_timeout=settings.queue_timeout_seconds,
+                             request_timeout=settings.request_timeout_seconds,
+                             retry_after=settings.retry_after_seconds)
+    app.add_middleware(AdmissionMiddleware, limits=limits, metrics=app.state.metrics)  # inside the next one
     app.add_middleware(RequestContextMiddleware, metrics=app.state.metrics, body_limit=body_limit)
     install_problem_handlers(app)
     app.include_router(reconstruct.router)

@@ -64,6 +64,14 @@ class NoActiveModel(Image2MeshError):
         super().__init__(f"category {category!r} {reason}")
 
 
+class DeadlineExceeded(Image2MeshError):
+    """A reconstruction that ran past its time budget (``IMAGE2MESH_REQUEST_TIMEOUT_SECONDS``)."""
+
+    def __init__(self, stage: str, budget: float) -> None:
+        self.stage, self.budget = stage, budget
+        super().__init__(f"the reconstruction ran past its time budget of {budget:g} s (stopped after {stage})")
+
+
 class VersionConflict(Image2MeshError):
     """A registry change that contradicts what is stored (an existing version, the active one)."""
 

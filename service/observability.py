@@ -11,7 +11,7 @@ import sys
 from collections.abc import Callable, Iterator
 from datetime import UTC, datetime
 
-from prometheus_client import CollectorRegistry, Counter, Histogram, generate_latest
+from prometheus_client import CollectorRegistry, Counter, Gauge, Histogram, generate_latest
 from prometheus_client.core import GaugeMetricFamily, Metric
 from prometheus_client.registry import Collector
 
@@ -48,6 +48,10 @@ class ServiceMetrics:
                                 ["stage"], buckets=_STAGE_BUCKETS, registry=self.registry)
         self.reconstructions = Counter("image2mesh_reconstructions_total", "Meshes served",
                                        ["category", "version", "format"], registry=self.registry)
+        self.inflight = Gauge("image2mesh_reconstructions_in_flight", "Reconstructions admitted and not finished",
+                              registry=self.registry)
+        self.overloaded = Counter("image2mesh_overloaded_total", "Reconstructions refused with 503: queue full or "
+                                  "no slot in time", registry=self.registry)
         self._loaded: Callable[[], dict[str, str]] = dict
         self.registry.register(_ActiveVersions(lambda: self._loaded()))
 

@@ -25,6 +25,13 @@ variable                               meaning (default)
 ``IMAGE2MESH_ONNX_CUDA``               ask for onnxruntime's CUDA provider (false); CPU without it
 ``IMAGE2MESH_ONNX_INTRA_OP_THREADS``   threads inside one ONNX op (1: requests run in parallel)
 ``IMAGE2MESH_ONNX_INTER_OP_THREADS``   threads across ops (1)
+``IMAGE2MESH_MAX_INFLIGHT``            reconstructions running at once in one worker (2)
+``IMAGE2MESH_MAX_QUEUE``               reconstructions waiting for a slot in one worker (16); past
+                                       it, 503 with ``Retry-After`` at once
+``IMAGE2MESH_QUEUE_TIMEOUT_SECONDS``   the longest wait for a slot before 503 (5)
+``IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`` a reconstruction's time budget from its arrival; past it the
+                                       work stops between stages and the answer is 503 (10)
+``IMAGE2MESH_RETRY_AFTER_SECONDS``     the ``Retry-After`` of a refused request (1)
 ``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (3)
 ``IMAGE2MESH_GRABCUT_SIDE``            GrabCut's working image, longer side in pixels (96: about
                                        20 ms; 160 cuts out more exactly from a box, about 45 ms)
@@ -79,6 +86,11 @@ class Settings(BaseSettings):
     onnx_intra_op_threads: int = Field(default=1, ge=0)
     onnx_inter_op_threads: int = Field(default=1, ge=0)
 
+    max_inflight: int = Field(default=2, ge=1)
+    max_queue: int = Field(default=16, ge=0)
+    queue_timeout_seconds: float = Field(default=5.0, gt=0)
+    request_timeout_seconds: float = Field(default=10.0, gt=0)
+    retry_after_seconds: float = Field(default=1.0, gt=0)
     grabcut_iterations: int = Field(default=3, ge=1, le=50)
     grabcut_side: int = Field(default=96, ge=32, le=1024)
     white_level: int = Field(default=240, ge=0, le=255)

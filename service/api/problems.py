@@ -16,6 +16,7 @@ from fastapi.responses import JSONResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from service.errors import (
+    DeadlineExceeded,
     GraphError,
     Image2MeshError,
     ImageTooLarge,
@@ -52,6 +53,7 @@ DOMAIN_PROBLEMS: list[tuple[type[Exception], int, str]] = [
     (MeshError, 422, "invalid-mesh"),
     (InvalidField, 422, "invalid-field"),
     (NoActiveModel, 503, "no-active-model"),
+    (DeadlineExceeded, 503, "deadline-exceeded"),
 ]
 
 
@@ -111,7 +113,8 @@ _DESCRIPTIONS = {
     413: "too large (bytes or pixels)",
     415: "unsupported media type (image or archive format, or a body that is not multipart)",
     422: "invalid field or invalid bundle",
-    503: "no active model for the category",
+    503: "no active model for the category; or, on /reconstruct, the worker is busy (queue full, no slot in "
+         "time) or the work ran past its time budget: retry after the Retry-After header's seconds",
 }
 
 

@@ -25,6 +25,7 @@ from typing import Any, Literal
 import numpy as np
 import trimesh
 
+from service.errors import DeadlineExceeded
 from service.geometry.blend import project_kappa
 from service.geometry.reconstruct import Reconstruction, reconstruct
 from service.imaging.background import (
@@ -90,14 +91,20 @@ class ReconstructOutput:
 
 
 class _Stopwatch:
-    def __init__(self) -> None:
+    """Stage times; with a ``deadline`` (``time.monotonic()`` seconds), ``DeadlineExceeded`` at the
+    first lap past it, so a request over its budget stops between two stages."""
+
+    def __init__(self, deadline: float | None = None, budget: float = 0.0) -> None:
         self.timings_ms: dict[str, float] = {}
         self._t = time.perf_counter()
+        self.deadline, self.budget = deadline, budget
 
     def lap(self, stage: str) -> None:
         now = time.perf_counter()
         self.timings_ms[stage] = (now - self._t) * 1e3
         self._t = now
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise DeadlineExceeded(stage, self.budget)
 
 
 def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, *, box: Box | None = None,
@@ -124,12 +131,15 @@ def warnings(cutout: Cutout, novelty: float | None) -> list[str]:
 
 def reconstruct_image(model: LoadedModel, data: bytes, *, background: BackgroundMode, limits: ImageLimits,
                       params: BackgroundParams = DEFAULT_PARAMS, box: Box | None = None,
-                      mask: bytes | None = None, work_side: int = WORK_SIDE) -> ReconstructResult:
+                      mask: bytes | None = None, work_side: int = WORK_SIDE, deadline: float | None = None,
+                      budget: float = 0.0) -> ReconstructResult:
     """Decode ``data`` and reconstruct it with ``model`` (every stage but the export).
 
     box : where the object is, ``(x0, y0, x1, y1)`` in pixels of the image as displayed; mask : an
-    image file of the image's size, non-zero = object (``service.imaging.hints``)."""
-    watch = _Stopwatch()
+    image file of the image's size, non-zero = object (``service.imaging.hints``); deadline : the
+    ``time.monotonic()`` past which ``DeadlineExceeded`` stops the work between stages (``budget``,
+    the seconds it stands for, goes in the message)."""
+    watch = _Stopwatch(deadline, budget)
     photo = decode_photo(data, max_bytes=limits.max_bytes, max_pixels=limits.max_pixels, max_side=work_side)
     wbox = None if box is None else work_box(box, photo)
     object_mask = None if mask is None else decode_mask(mask, photo, max_bytes=limits.max_bytes,

@@ -4,8 +4,6 @@ push command, the structured logs."""
 from __future__ import annotations
 
 import json
-import os
-import socket
 import subprocess
 import sys
 import threading
@@ -17,15 +15,10 @@ import pytest
 
 from tests.service.bundles import CATEGORIES
 from tests.service.helpers import SHARED, TOKEN, drawn_gray, encode, relabel
+from tests.service.servers import serving
 
 ROOT = Path(__file__).resolve().parents[2]
 ADMIN = {"Authorization": f"Bearer {TOKEN}"}
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 @pytest.fixture(scope="module")
@@ -33,32 +26,8 @@ def server(tmp_path_factory, bundle_cache):
     root = tmp_path_factory.mktemp("server")
     for c in CATEGORIES:
         relabel(bundle_cache(c, "1"), root / "models" / c / "1", "1")
-    port = free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("IMAGE2MESH_")} | {
-        "IMAGE2MESH_MODELS_DIR": str(root / "models"), "IMAGE2MESH_DATA_DIR": str(root / "var"),
-        "IMAGE2MESH_ADMIN_TOKEN": TOKEN, "IMAGE2MESH_LOG_JSON": "true"}
-    log = open(root / "server.log", "wb")
-    proc = subprocess.Popen([sys.executable, "-m", "training.cli", "serve", "--port", str(port)], cwd=ROOT,
-                            env=env, stdout=log, stderr=subprocess.STDOUT)
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 90
-    while True:
-        try:
-            if httpx.get(f"{url}/readyz", timeout=2).status_code == 200:
-                break
-        except httpx.HTTPError:
-            pass
-        if proc.poll() is not None or time.monotonic() > deadline:
-            proc.kill()
-            raise RuntimeError("the server did not become ready:\n" + (root / "server.log").read_text()[-3000:])
-        time.sleep(0.2)
-    yield {"url": url, "root": root, "log": root / "server.log"}
-    proc.terminate()
-    try:
-        proc.wait(timeout=15)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-    log.close()
+    with serving(root) as s:
+        yield s
 
 
 def reconstruct(client: httpx.Client, url: str, **fields: str) -> httpx.Response:

@@ -52,6 +52,11 @@ networks were trained on: the autoencoder's reconstruction error of the network'
 mean on the synthetic test set (about 1 for a render like the training images, larger is
 farther). Above 4 the answer carries a warning; it is still a mesh.
 
+**When busy.** Each worker runs a bounded number of reconstructions at once and queues a bounded
+number more (`IMAGE2MESH_MAX_INFLIGHT`, `IMAGE2MESH_MAX_QUEUE`); past that the answer is 503 with
+`Retry-After` at once, and a reconstruction that runs past its time budget
+(`IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`) stops and answers 503 too.
+
 Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
 `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
 `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
@@ -131,7 +136,9 @@ def reconstruct(
     object_box = parse_box(box) if box else None
     mask_data = _read_upload(mask, settings.max_image_bytes) if mask is not None else None
     result = reconstruct_image(model, _read_upload(image, settings.max_image_bytes), background=background,
-                               limits=limits, params=params, box=object_box, mask=mask_data)
+                               limits=limits, params=params, box=object_box, mask=mask_data,
+                               deadline=getattr(request.state, "deadline", None),
+                               budget=settings.request_timeout_seconds)
     out = export_result(result, mesh_format, stages=stages)
     metrics.observe_stages(result.timings_ms)
     metrics.reconstructions.labels(name, model.version, mesh_format).inc()

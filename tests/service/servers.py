@@ -1,0 +1,57 @@
+"""A real ``image2mesh serve`` (uvicorn) on a loopback port, for the tests that need one."""
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+import httpx
+
+from tests.service.helpers import TOKEN
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextmanager
+def serving(root: Path, **settings: str) -> Iterator[dict]:
+    """``{"url", "root", "log", "pid"}`` of a server on ``root/models`` and ``root/var``, with the
+    ``IMAGE2MESH_*`` ``settings`` given (names without the prefix); stopped on exit."""
+    port = free_port()
+    env = {k: v for k, v in os.environ.items() if not k.startswith("IMAGE2MESH_")} | {
+        "IMAGE2MESH_MODELS_DIR": str(root / "models"), "IMAGE2MESH_DATA_DIR": str(root / "var"),
+        "IMAGE2MESH_ADMIN_TOKEN": TOKEN, "IMAGE2MESH_LOG_JSON": "true"} | {
+        f"IMAGE2MESH_{k.upper()}": v for k, v in settings.items()}
+    log_path = root / "server.log"
+    with open(log_path, "wb") as log:
+        proc = subprocess.Popen([sys.executable, "-m", "training.cli", "serve", "--port", str(port)], cwd=ROOT,
+                                env=env, stdout=log, stderr=subprocess.STDOUT)
+        url = f"http://127.0.0.1:{port}"
+        deadline = time.monotonic() + 90
+        try:
+            while True:
+                try:
+                    if httpx.get(f"{url}/readyz", timeout=2).status_code == 200:
+                        break
+                except httpx.HTTPError:
+                    pass
+                if proc.poll() is not None or time.monotonic() > deadline:
+                    raise RuntimeError("the server did not become ready:\n" + log_path.read_text()[-3000:])
+                time.sleep(0.2)
+            yield {"url": url, "root": root, "log": log_path, "pid": proc.pid, "process": proc}
+        finally:
+            proc.terminate()
+            try:
+                proc.wait(timeout=15)
+            except subprocess.TimeoutExpired:
+                proc.kill()
