@@ -16,7 +16,6 @@ import argparse
 import statistics
 import sys
 import tempfile
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -26,7 +25,7 @@ import httpx
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tests.service.servers import serving  # noqa: E402
+from tests.service.servers import HealthProbe, serving  # noqa: E402
 from tests.service.test_overload import phone_photo, rss_mb  # noqa: E402
 
 
@@ -46,17 +45,6 @@ def main() -> None:
                                                        max_queue=str(args.queue)) as s:
         url, pid = s["url"], s["pid"]
         before = rss_mb(pid)
-        health: list[float] = []
-        stop = threading.Event()
-
-        def probe() -> None:
-            with httpx.Client(timeout=10) as c:
-                while not stop.is_set():
-                    t0 = time.monotonic()
-                    c.get(f"{url}/healthz")
-                    health.append((time.monotonic() - t0) * 1e3)
-                    time.sleep(0.05)
-
         def post(i: int) -> tuple[int, float]:
             t0 = time.monotonic()
             with httpx.Client(timeout=120) as c:
@@ -64,14 +52,11 @@ def main() -> None:
                            data={"category": "car", "format": "json"})
             return r.status_code, (time.monotonic() - t0) * 1e3
 
-        prober = threading.Thread(target=probe)
-        prober.start()
         t0 = time.monotonic()
-        with ThreadPoolExecutor(args.clients) as pool:
+        with HealthProbe(url) as probe, ThreadPoolExecutor(args.clients) as pool:
             results = list(pool.map(post, range(args.clients)))
         wall = time.monotonic() - t0
-        stop.set()
-        prober.join()
+        health = [1e3 * t for t in probe.seconds]
         after = rss_mb(pid)
         alive = s["process"].poll() is None
     ok = [t for c, t in results if c == 200]
@@ -85,7 +70,8 @@ def main() -> None:
           f"max {max(busy, default=0):.0f} ms) |")
     print(f"| other answers | {other or 'none'} |")
     print(f"| wall time of the flood | {wall:.2f} s |")
-    print(f"| /healthz during it | {len(health)} probes, p50 {pct(health, 50):.1f} ms, max {max(health):.1f} ms |")
+    print(f"| /healthz during it | {len(health)} probes, p50 {pct(health, 50):.1f} ms, max {max(health):.1f} ms, "
+          f"{probe.failures} not 200 |")
     print(f"| worker RSS | {before:.0f} MB before, {after:.0f} MB after |")
     print(f"| worker alive after | {alive} |")
 

@@ -5,6 +5,7 @@ import os
 import socket
 import subprocess
 import sys
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -55,3 +56,32 @@ def serving(root: Path, **settings: str) -> Iterator[dict]:
                 proc.wait(timeout=15)
             except subprocess.TimeoutExpired:
                 proc.kill()
+
+
+class HealthProbe:
+    """Asks ``url``/healthz every ``every`` seconds in a thread while in its ``with`` block;
+    ``seconds`` holds each answer's latency, ``failures`` the answers other than 200."""
+
+    def __init__(self, url: str, every: float = 0.05) -> None:
+        self.url, self.every = url, every
+        self.seconds: list[float] = []
+        self.failures = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def _run(self) -> None:
+        with httpx.Client(timeout=10) as c:
+            while not self._stop.is_set():
+                t0 = time.monotonic()
+                ok = c.get(f"{self.url}/healthz").status_code == 200
+                self.seconds.append(time.monotonic() - t0)
+                self.failures += not ok
+                time.sleep(self.every)
+
+    def __enter__(self) -> HealthProbe:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(10)

@@ -4,7 +4,6 @@ every client gets an answer (a mesh, or 503 with Retry-After at once), memory st
 from __future__ import annotations
 
 import io
-import threading
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -14,7 +13,7 @@ import pytest
 from PIL import Image
 
 from tests.service.helpers import relabel
-from tests.service.servers import serving
+from tests.service.servers import HealthProbe, serving
 
 CLIENTS = 16
 
@@ -46,17 +45,6 @@ def test_a_flood_of_phone_photos_is_answered_and_bounded(tmp_path, bundle_cache)
                  retry_after_seconds="2") as s:
         url, pid = s["url"], s["pid"]
         before = rss_mb(pid)
-        health: list[float] = []
-        stop = threading.Event()
-
-        def probe() -> None:
-            with httpx.Client(timeout=10) as c:
-                while not stop.is_set():
-                    t0 = time.monotonic()
-                    assert c.get(f"{url}/healthz").status_code == 200
-                    health.append(time.monotonic() - t0)
-                    time.sleep(0.05)
-
         def post(i: int) -> tuple[int, dict, float]:
             t0 = time.monotonic()
             with httpx.Client(timeout=60) as c:
@@ -64,12 +52,8 @@ def test_a_flood_of_phone_photos_is_answered_and_bounded(tmp_path, bundle_cache)
                            data={"category": "car", "format": "json"})
             return r.status_code, dict(r.headers), time.monotonic() - t0
 
-        prober = threading.Thread(target=probe)
-        prober.start()
-        with ThreadPoolExecutor(CLIENTS) as pool:
+        with HealthProbe(url) as probe, ThreadPoolExecutor(CLIENTS) as pool:
             results = list(pool.map(post, range(CLIENTS)))
-        stop.set()
-        prober.join(10)
         after = rss_mb(pid)
         assert s["process"].poll() is None  # still up
         assert httpx.get(f"{url}/readyz").status_code == 200
@@ -78,5 +62,6 @@ def test_a_flood_of_phone_photos_is_answered_and_bounded(tmp_path, bundle_cache)
     refused = [(h, t) for c, h, t in results if c == 503]
     assert all(h.get("retry-after") == "2" and h["content-type"].startswith("application/problem+json")
                for h, _ in refused)
-    assert health and max(health) < 1.0, max(health)  # generous: the benchmark measures the real figure
+    assert probe.seconds and probe.failures == 0
+    assert max(probe.seconds) < 1.0, max(probe.seconds)  # generous: bench_overload.py measures the real figure
     assert after - before < 600, (before, after)
