@@ -7,8 +7,9 @@ With the project installed (``make venv``)::
 
 Starts ``image2mesh serve`` on the shipped models (a fresh registry in a temporary folder) with
 the given admission limits, sends ``--clients`` concurrent ``POST /reconstruct`` of a 12 MP
-(3024 x 4032) JPEG, ``background=auto``, JSON, while a probe asks ``/healthz`` every 50 ms, and
-prints a table. Nothing here is a pass/fail test (tests/service/test_overload.py is).
+(3024 x 4032) JPEG, ``background=auto``, JSON, while a probe asks ``/healthz``, ``/readyz`` and
+``/metrics`` in turn every 50 ms, and prints a table. Nothing here is a pass/fail test
+(tests/service/test_overload.py is).
 """
 from __future__ import annotations
 
@@ -70,7 +71,8 @@ def main() -> None:
           f"max {max(busy, default=0):.0f} ms) |")
     print(f"| other answers | {other or 'none'} |")
     print(f"| wall time of the flood | {wall:.2f} s |")
-    print(f"| /healthz during it | {len(health)} probes, p50 {pct(health, 50):.1f} ms, max {max(health):.1f} ms, "
+    print(f"| /healthz, /readyz, /metrics during it | {len(health)} probes, p50 {pct(health, 50):.1f} ms, "
+          f"max {max(health):.1f} ms, "
           f"{probe.failures} not 200 |")
     print(f"| worker RSS | {before:.0f} MB before, {after:.0f} MB after |")
     print(f"| worker alive after | {alive} |")

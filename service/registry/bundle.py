@@ -201,6 +201,9 @@ def read_manifest(folder: Path) -> BundleManifest:
     path = folder / MANIFEST
     if not path.is_file():
         raise InvalidBundle([f"no {MANIFEST}"])
+    size = path.stat().st_size
+    if size > MAX_MANIFEST_BYTES:
+        raise InvalidBundle([f"{MANIFEST} has {size} bytes, more than the limit of {MAX_MANIFEST_BYTES}"])
     try:
         raw = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as e:
@@ -232,7 +235,31 @@ def onnx_signatures(n_nodes: int) -> dict[str, tuple[tuple[str, tuple[int, ...]]
         ENCODER: (("image", (1, SIZE, SIZE)), ("latent", (LATENT,))),
         CLASSIFIER: (("latent", (LATENT,)), ("logits", (n_nodes,))),
         REGRESSOR: (("latent", (LATENT,)), ("kappa", (N_DP + n_nodes,))),
+        DECODER: (("latent", (LATENT,)), ("reconstruction", (1, SIZE, SIZE))),
     }
+
+
+#: operator domains a bundle's ONNX files may use: the standard ones, no custom operators
+ONNX_DOMAINS = frozenset({"", "ai.onnx"})
+#: the most a manifest.json may weigh (the shipped ones are about 20 KiB)
+MAX_MANIFEST_BYTES = 1 << 20
+
+
+def _self_contained(file: str, model: Any) -> list[str]:
+    """Problems of an ONNX model that would read outside its file or need custom operators."""
+    import onnx
+
+    problems = []
+    graphs = [model.graph, *(a.g for n in model.graph.node for a in n.attribute if a.type == onnx.AttributeProto.GRAPH)]
+    tensors = [t for g in graphs for t in g.initializer]
+    tensors += [a.t for g in graphs for n in g.node for a in n.attribute if a.type == onnx.AttributeProto.TENSOR]
+    if any(t.data_location == onnx.TensorProto.EXTERNAL or t.external_data for t in tensors):
+        problems.append(f"{file}: refers to external data files; a bundle's networks carry their weights inside")
+    domains = {o.domain for o in model.opset_import} | {n.domain for g in graphs for n in g.node}
+    if domains - ONNX_DOMAINS:
+        problems.append(f"{file}: uses operator domains {sorted(domains - ONNX_DOMAINS)}; only the standard ONNX "
+                        "operators are served")
+    return problems
 
 
 def _value_info_problems(file: str, what: str, info: Any, want: tuple[int, ...]) -> list[str]:
@@ -261,10 +288,20 @@ def check_onnx(folder: Path, manifest: BundleManifest) -> list[str]:
 
     problems = []
     for file, ((in_name, in_shape), (out_name, out_shape)) in onnx_signatures(manifest.n_nodes).items():
+        if file not in REQUIRED_FILES and file not in manifest.files:
+            continue  # an optional network the bundle does not carry
         try:
-            model = onnx.load(str(folder / file))
-            onnx.checker.check_model(model)
+            model = onnx.load(str(folder / file), load_external_data=False)
         except Exception as e:  # onnx raises its own and protobuf errors on damaged files
+            problems.append(f"{file}: not a valid ONNX model ({type(e).__name__}: {str(e)[:200]})")
+            continue
+        unsafe = _self_contained(file, model)
+        if unsafe:
+            problems += unsafe
+            continue
+        try:
+            onnx.checker.check_model(model)
+        except Exception as e:
             problems.append(f"{file}: not a valid ONNX model ({type(e).__name__}: {str(e)[:200]})")
             continue
         initialisers = {i.name for i in model.graph.initializer}

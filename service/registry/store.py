@@ -96,6 +96,9 @@ def _unzip(archive: IO[bytes], dest: Path, budget: list[int]) -> None:
     except (zipfile.BadZipFile, OSError) as e:
         raise InvalidBundle([f"not a readable zip archive ({e})"]) from None
     with zf:
+        declared = sum(i.file_size for i in zf.infolist())
+        if declared > budget[0]:  # a zip bomb says what it is in its directory; the copy checks liars
+            raise InvalidBundle([f"the archive unpacks to {declared} bytes, more than the limit of unpacked bytes"])
         for info in zf.infolist():
             rel = _safe_member(info.filename)
             if (info.external_attr >> 16) & 0o170000 == 0o120000:
@@ -125,6 +128,9 @@ def _untar(archive: IO[bytes], dest: Path, budget: list[int]) -> None:
                 if member.isdir():
                     target.mkdir(parents=True, exist_ok=True)
                 elif member.isfile():
+                    if member.size > budget[0]:
+                        raise InvalidBundle([f"the archive member {member.name!r} unpacks to {member.size} bytes, "
+                                             "more than the limit of unpacked bytes"])
                     target.parent.mkdir(parents=True, exist_ok=True)
                     src = tf.extractfile(member)
                     if src is not None:

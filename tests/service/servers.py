@@ -59,8 +59,11 @@ def serving(root: Path, **settings: str) -> Iterator[dict]:
 
 
 class HealthProbe:
-    """Asks ``url``/healthz every ``every`` seconds in a thread while in its ``with`` block;
-    ``seconds`` holds each answer's latency, ``failures`` the answers other than 200."""
+    """Asks ``url``'s ``/healthz``, ``/readyz`` and ``/metrics`` in turn, one every ``every`` seconds,
+    in a thread while in its ``with`` block; ``seconds`` holds each answer's latency, ``failures``
+    the answers other than 200."""
+
+    PATHS = ("/healthz", "/readyz", "/metrics")
 
     def __init__(self, url: str, every: float = 0.05) -> None:
         self.url, self.every = url, every
@@ -73,7 +76,7 @@ class HealthProbe:
         with httpx.Client(timeout=10) as c:
             while not self._stop.is_set():
                 t0 = time.monotonic()
-                ok = c.get(f"{self.url}/healthz").status_code == 200
+                ok = c.get(self.url + self.PATHS[len(self.seconds) % len(self.PATHS)]).status_code == 200
                 self.seconds.append(time.monotonic() - t0)
                 self.failures += not ok
                 time.sleep(self.every)
