@@ -14,7 +14,7 @@ import httpx
 import pytest
 
 from tests.service.bundles import CATEGORIES
-from tests.service.helpers import SHARED, TOKEN, drawn_gray, encode, relabel
+from tests.service.helpers import SHARED, TOKEN, drawn_gray, encode, relabel, zip_folder
 from tests.service.servers import serving
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -50,16 +50,21 @@ def test_the_outside_conformance_check(server, bundle_cache):
     assert "api (read-only + registry): follows the contract" in r.stdout
 
 
-def test_concurrent_reconstructs_during_activations_all_succeed(server, bundle_cache, tmp_path):
+def test_concurrent_reconstructs_during_swaps_all_succeed_and_the_audit_says_so(server, bundle_cache, tmp_path):
+    """Push + activate, rollback, activate, rollback, delete, under a bounded load of 6 clients:
+    zero failed reconstructs, each answer names the version that produced it (header and JSON
+    agree), and the audit trail holds exactly what was done, in order."""
     url = server["url"]
-    answers: list[tuple[int, str | None]] = []
+    answers: list[tuple[int, str | None, str | None]] = []
     stop = threading.Event()
+    seen_events = len(httpx.get(f"{url}/models/car/audit", headers=ADMIN).json()["events"])
 
     def client_loop() -> None:
         with httpx.Client(timeout=60) as c:
             while not stop.is_set():
-                r = reconstruct(c, url)
-                answers.append((r.status_code, r.headers.get("x-model-version")))
+                r = reconstruct(c, url, format="json")
+                body_version = r.json().get("model_version") if r.status_code == 200 else None
+                answers.append((r.status_code, r.headers.get("x-model-version"), body_version))
 
     def wait_for(n: int) -> None:
         target = len(answers) + n
@@ -72,11 +77,8 @@ def test_concurrent_reconstructs_during_activations_all_succeed(server, bundle_c
         t.start()
     try:
         wait_for(10)
-        body = (tmp_path / "b.zip")
-        from tests.service.helpers import zip_folder
-
-        body.write_bytes(zip_folder(relabel(bundle_cache("car", "conc"), tmp_path / "conc", "conc")))
-        r = httpx.post(f"{url}/models/car/versions", files={"bundle": ("b.zip", body.read_bytes())},
+        body = zip_folder(relabel(bundle_cache("car", "conc"), tmp_path / "conc", "conc"))
+        r = httpx.post(f"{url}/models/car/versions", files={"bundle": ("b.zip", body)},
                        data={"activate": "true"}, headers=ADMIN, timeout=60)
         assert r.status_code == 201
         wait_for(10)
@@ -86,14 +88,20 @@ def test_concurrent_reconstructs_during_activations_all_succeed(server, bundle_c
         wait_for(10)
         assert httpx.post(f"{url}/models/car/rollback", headers=ADMIN, timeout=60).status_code == 200
         wait_for(10)
+        assert httpx.delete(f"{url}/models/car/versions/conc", headers=ADMIN, timeout=60).status_code == 204
+        wait_for(10)
     finally:
         stop.set()
         for t in threads:
             t.join()
-    assert len(answers) >= 50
-    assert {s for s, _ in answers} == {200}
-    assert {v for _, v in answers} == {"1", "conc"}
-    assert httpx.delete(f"{url}/models/car/versions/conc", headers=ADMIN).status_code == 204
+    assert len(answers) >= 60
+    assert {s for s, _, _ in answers} == {200}
+    assert all(h == b for _, h, b in answers)
+    assert {h for _, h, _ in answers} == {"1", "conc"}
+    events = httpx.get(f"{url}/models/car/audit", headers=ADMIN).json()["events"]  # newest first
+    done = [(e["action"], e["version"]) for e in reversed(events)][seen_events:]
+    assert done == [("push", "conc"), ("activate", "conc"), ("rollback", "1"), ("activate", "conc"),
+                    ("rollback", "1"), ("delete", "conc")], done
 
 
 def test_the_push_command(server, bundle_cache, tmp_path, capsys):
