@@ -194,6 +194,7 @@ paths:
                 $ref: '#/components/schemas/Problem'
       security:
       - HTTPBearer: []
+      - {}
   /models:
     get:
       tags:
@@ -311,6 +312,47 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/VersionPublic'
+          links:
+            GetVersion:
+              operationId: get_version
+              parameters:
+                category: $response.body#/category
+                version: $response.body#/version
+            ActivateVersion:
+              operationId: activate_version
+              parameters:
+                category: $response.body#/category
+                version: $response.body#/version
+            DeleteVersion:
+              operationId: delete_version
+              parameters:
+                category: $response.body#/category
+                version: $response.body#/version
+            ListVersions:
+              operationId: list_versions
+              parameters:
+                category: $response.body#/category
+            GetCategory:
+              operationId: get_category
+              parameters:
+                category: $response.body#/category
+            Rollback:
+              operationId: rollback
+              parameters:
+                category: $response.body#/category
+            AuditTrail:
+              operationId: audit_trail
+              parameters:
+                category: $response.body#/category
+        '400':
+          description: undecodable image, or a malformed multipart body
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: no bearer token
           content:
@@ -780,11 +822,9 @@ components:
           title: Image
           description: 'the photo: PNG, JPEG, WebP or BMP'
         category:
-          anyOf:
-          - type: string
-          - type: 'null'
           title: Category
           description: e.g. car; optional with one served category
+          type: string
         format:
           type: string
           enum:
@@ -809,21 +849,17 @@ components:
           description: 'json only: add the template and after-FFD meshes'
           default: false
         box:
-          anyOf:
-          - type: string
-          - type: 'null'
           title: Box
           description: 'x0,y0,x1,y1: where the object is, pixels of the image as displayed'
           examples:
           - 120,80,560,400
+          type: string
         mask:
-          anyOf:
-          - type: string
-            format: binary
-            contentMediaType: application/octet-stream
-          - type: 'null'
           title: Mask
           description: an image of the image's size, non-zero = object
+          type: string
+          format: binary
+          contentMediaType: application/octet-stream
       type: object
       required:
       - image

@@ -14,6 +14,7 @@ import logging
 import re
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager, suppress
+from typing import Any
 
 from anyio import to_thread
 from fastapi import FastAPI
@@ -21,6 +22,7 @@ from sqlalchemy import Engine
 
 from service.api.admission import AdmissionLimits, AdmissionMiddleware
 from service.api.middleware import RequestContextMiddleware
+from service.api.openapi import multipart_without_nulls
 from service.api.problems import install_problem_handlers
 from service.api.routes import health, models, reconstruct
 from service.inference.pool import ModelPool
@@ -117,6 +119,14 @@ def create_app(settings: Settings) -> FastAPI:
     app.add_middleware(AdmissionMiddleware, limits=limits, metrics=app.state.metrics)  # inside the next one
     app.add_middleware(RequestContextMiddleware, metrics=app.state.metrics, body_limit=body_limit)
     install_problem_handlers(app)
+    _plain_openapi = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            app.openapi_schema = multipart_without_nulls(_plain_openapi())
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
     app.include_router(reconstruct.router)
     app.include_router(models.router)
     app.include_router(health.router)

@@ -94,7 +94,20 @@ def _http_problem(request: Request, exc: Exception) -> JSONResponse:
             413: "payload-too-large"}.get(exc.status_code, "http-error")
     if exc.status_code == 400:
         kind = "malformed-request"
-    return problem_response(request, exc.status_code, kind, str(exc.detail), dict(exc.headers or {}))
+    headers = dict(exc.headers or {})
+    if exc.status_code == 405:  # every method of the path, not only the matched route's
+        headers["Allow"] = ", ".join(_allowed_methods(request))
+    return problem_response(request, exc.status_code, kind, str(exc.detail), headers)
+
+
+def _allowed_methods(request: Request) -> list[str]:
+    """The methods the app serves on ``request``'s path, over all its routes."""
+    methods: set[str] = set()
+    for route in request.app.routes:
+        regex, route_methods = getattr(route, "path_regex", None), getattr(route, "methods", None)
+        if regex is not None and route_methods and regex.match(request.url.path):
+            methods |= set(route_methods)
+    return sorted(methods)
 
 
 def install_problem_handlers(app: FastAPI) -> None:

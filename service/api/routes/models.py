@@ -5,7 +5,7 @@ so every route here is a plain ``def`` and runs in the thread pool.
 """
 from __future__ import annotations
 
-from typing import Annotated
+from typing import Annotated, Any
 
 from fastapi import APIRouter, File, Form, Path, Response, UploadFile
 
@@ -26,6 +26,22 @@ from service.registry.bundle import LABEL_PATTERN
 router = APIRouter(prefix="/models", tags=["models"])
 
 NewCategory = Annotated[str, Path(pattern=LABEL_PATTERN, description="1-64 of [A-Za-z0-9._-]")]
+
+
+def _link(operation: str, **extra: str) -> dict[str, Any]:
+    return {"operationId": operation, "parameters": {"category": "$response.body#/category", **extra}}
+
+
+#: OpenAPI links from a pushed version to what can be done with it (clients and fuzzers follow them)
+_VERSION_LINKS = {
+    "GetVersion": _link("get_version", version="$response.body#/version"),
+    "ActivateVersion": _link("activate_version", version="$response.body#/version"),
+    "DeleteVersion": _link("delete_version", version="$response.body#/version"),
+    "ListVersions": _link("list_versions"),
+    "GetCategory": _link("get_category"),
+    "Rollback": _link("rollback"),
+    "AuditTrail": _link("audit_trail"),
+}
 
 
 @router.get("", summary="Categories and their active versions")
@@ -58,7 +74,7 @@ def get_version(category: str, version: str, registry: RegistryDep) -> VersionDe
                 "into a staging folder, checked (manifest, every sha256, onnx.checker, input and output names, "
                 "shapes and dtypes, graph.npz, one smoke inference), then stored and recorded in one step. "
                 "Anything that fails leaves nothing behind and answers 422 with what failed.",
-    responses=problem_responses(401, 403, 409, 413, 415, 422),
+    responses={201: {"links": _VERSION_LINKS}, **problem_responses(400, 401, 403, 409, 413, 415, 422)},
 )
 def push_version(
     category: NewCategory,

@@ -110,6 +110,8 @@ def _read_upload(image: UploadFile, limit: int) -> bytes:
             "model/obj": {"schema": {"type": "string"}}}},
         **problem_responses(400, 401, 403, 404, 413, 415, 422, 503),
     },
+    # the bearer token is optional here: needed only when IMAGE2MESH_RECONSTRUCT_TOKEN is set
+    openapi_extra={"security": [{}]},
 )
 def reconstruct(
     request: Request,
