@@ -407,6 +407,15 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '507':
+          description: the bundle store is out of disk space; nothing was stored
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /models/{category}/versions/{version}:
     get:
       tags:

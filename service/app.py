@@ -60,6 +60,7 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
         session_config=SessionConfig(cuda=settings.onnx_cuda, intra_op_threads=settings.onnx_intra_op_threads,
                                      inter_op_threads=settings.onnx_inter_op_threads),
         max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
+    registry.recover(older_than=settings.recover_after_seconds)
     if settings.seed_on_empty if seed is None else seed:
         activated = registry.seed(settings.models_dir, updates=settings.shipped_updates)
         if activated:

@@ -64,6 +64,10 @@ class NoActiveModel(Image2MeshError):
         super().__init__(f"category {category!r} {reason}")
 
 
+class InsufficientStorage(Image2MeshError):
+    """The bundle store's file system is full (answered 507)."""
+
+
 class DeadlineExceeded(Image2MeshError):
     """A reconstruction that ran past its time budget (``IMAGE2MESH_REQUEST_TIMEOUT_SECONDS``)."""
 

@@ -32,6 +32,10 @@ variable                               meaning (default)
 ``IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`` a reconstruction's time budget from its arrival; past it the
                                        work stops between stages and the answer is 503 (10)
 ``IMAGE2MESH_RETRY_AFTER_SECONDS``     the ``Retry-After`` of a refused request (1)
+``IMAGE2MESH_RECOVER_AFTER_SECONDS``   at start, store entries a killed process left (unfinished
+                                       staging, uncommitted pushes and deletes) older than this
+                                       are cleaned up (600; younger ones may be another
+                                       replica's push in progress)
 ``IMAGE2MESH_GRABCUT_ITERATIONS``      GrabCut iterations (3)
 ``IMAGE2MESH_GRABCUT_SIDE``            GrabCut's working image, longer side in pixels (96: about
                                        20 ms; 160 cuts out more exactly from a box, about 45 ms)
@@ -91,6 +95,7 @@ class Settings(BaseSettings):
     queue_timeout_seconds: float = Field(default=5.0, gt=0)
     request_timeout_seconds: float = Field(default=10.0, gt=0)
     retry_after_seconds: float = Field(default=1.0, gt=0)
+    recover_after_seconds: float = Field(default=600.0, ge=0)
     grabcut_iterations: int = Field(default=3, ge=1, le=50)
     grabcut_side: int = Field(default=96, ge=32, le=1024)
     white_level: int = Field(default=240, ge=0, le=255)

@@ -20,6 +20,7 @@ from service.errors import (
     GraphError,
     Image2MeshError,
     ImageTooLarge,
+    InsufficientStorage,
     InvalidBundle,
     InvalidField,
     MeshError,
@@ -54,6 +55,7 @@ DOMAIN_PROBLEMS: list[tuple[type[Exception], int, str]] = [
     (InvalidField, 422, "invalid-field"),
     (NoActiveModel, 503, "no-active-model"),
     (DeadlineExceeded, 503, "deadline-exceeded"),
+    (InsufficientStorage, 507, "insufficient-storage"),
 ]
 
 
@@ -126,6 +128,7 @@ _DESCRIPTIONS = {
     413: "too large (bytes or pixels)",
     415: "unsupported media type (image or archive format, or a body that is not multipart)",
     422: "invalid field or invalid bundle",
+    507: "the bundle store is out of disk space; nothing was stored",
     503: "no active model for the category; or, on /reconstruct, the worker is busy (queue full, no slot in "
          "time) or the work ran past its time budget: retry after the Retry-After header's seconds",
 }

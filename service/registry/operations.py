@@ -34,7 +34,7 @@ from service.inference.sessions import SessionConfig
 from service.registry import repository as repo
 from service.registry.bundle import BundleManifest, read_manifest, shipped_bundles, validate_bundle
 from service.registry.orm import Activation, AuditEvent, Category, Version
-from service.registry.store import BundleStore, unpack_archive
+from service.registry.store import BundleStore, copy_file, unpack_archive
 
 log = logging.getLogger(__name__)
 
@@ -170,7 +170,7 @@ class ModelRegistry:
         """Check, copy into the store and record the bundle folder ``folder`` (left as it is)."""
         with self.store.staging() as staging:
             root = staging / "bundle"
-            shutil.copytree(folder, root)
+            shutil.copytree(folder, root, copy_function=copy_file)
             return self._register(root, category=None, actor=actor, activate=activate)
 
     def _register(self, root: Path, *, category: str | None, actor: str, activate: bool) -> VersionRecord:
@@ -282,6 +282,16 @@ class ModelRegistry:
         log.info("deleted %s/%s by %s", category, version, actor)
 
     # -- start-up and workers --------------------------------------------------------------------
+    def recover(self, *, older_than: float) -> list[str]:
+        """Clean up after a process killed mid-way (``BundleStore.recover``): what the registry holds
+        is the truth, the store follows it. Returns and logs what was done."""
+        with self.sessions() as s:
+            stored = repo.version_keys(s)
+        done = self.store.recover(stored, older_than=older_than)
+        for line in done:
+            log.warning("start-up recovery: %s", line)
+        return done
+
     def seed(self, models_dir: Path, *, updates: bool = True, actor: str = "seed") -> list[str]:
         """Register the bundles shipped in ``models_dir/<category>/<version>/`` and activate the
         newest (manifest ``created_at``, then label) of each category.

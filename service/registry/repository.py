@@ -41,6 +41,11 @@ def list_versions(session: Session, *, category: str) -> list[Version]:
     return list(session.scalars(stmt))
 
 
+def version_keys(session: Session) -> set[tuple[str, str]]:
+    """Every stored (category, version label)."""
+    return {(c, v) for c, v in session.execute(select(Category.name, Version.label).join(Version.category))}
+
+
 def count_versions(session: Session) -> int:
     return int(session.scalar(select(func.count()).select_from(Version)) or 0)
 

@@ -10,9 +10,11 @@ are refused, and so is an archive unpacking to more than ``max_unpacked_bytes``.
 """
 from __future__ import annotations
 
+import errno
 import os
 import shutil
 import tarfile
+import time
 import uuid
 import zipfile
 from collections.abc import Iterator
@@ -20,7 +22,7 @@ from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 from typing import IO
 
-from service.errors import InvalidBundle, UnsupportedMediaType, VersionConflict
+from service.errors import InsufficientStorage, InvalidBundle, UnsupportedMediaType, VersionConflict
 from service.registry.bundle import MANIFEST
 
 _IGNORED = {"__MACOSX", ".DS_Store"}
@@ -61,17 +63,61 @@ class BundleStore:
         shutil.rmtree(self.path(category, version), ignore_errors=True)
 
     def trash(self, category: str, version: str) -> Path | None:
-        """Move ``category/version`` out of the way; returns where to, or None if it is not there."""
+        """Move ``category/version`` out of the way; returns where to, or None if it is not there.
+        The name keeps both (``<category>~<version>~<id>``), so that ``recover`` can put it back."""
         src = self.path(category, version)
         if not src.exists():
             return None
-        dest = self.root / ".trash" / uuid.uuid4().hex
+        dest = self.root / ".trash" / f"{category}~{version}~{uuid.uuid4().hex}"
         dest.parent.mkdir(parents=True, exist_ok=True)
         os.rename(src, dest)
         return dest
 
     def restore(self, trashed: Path, category: str, version: str) -> None:
         os.rename(trashed, self.path(category, version))
+
+
+    def recover(self, stored: set[tuple[str, str]], *, older_than: float) -> list[str]:
+        """Undo what a killed process left, for entries older than ``older_than`` seconds (younger
+        ones may belong to a push in progress on another replica sharing the store):
+
+        - ``.staging/*``: an unpack or check that never finished: removed;
+        - ``.trash/<category>~<version>~*``: a delete whose registry commit never happened (the
+          version is still in ``stored`` and has no folder): moved back; otherwise removed;
+        - ``<category>/<version>`` not in ``stored``: installed by a push whose commit never
+          happened: removed.
+
+        ``stored`` holds the registry's (category, version) pairs. Returns what was done, a line each."""
+        done: list[str] = []
+        now = time.time()
+
+        def stale(path: Path) -> bool:
+            try:
+                return now - path.stat().st_mtime >= older_than
+            except FileNotFoundError:
+                return False
+
+        for entry in sorted((self.root / ".staging").glob("*")):
+            if stale(entry):
+                shutil.rmtree(entry, ignore_errors=True)
+                done.append(f"removed unfinished staging {entry.name}")
+        for entry in sorted((self.root / ".trash").glob("*")):
+            if not stale(entry):
+                continue
+            category, _, rest = entry.name.partition("~")
+            version = rest.rpartition("~")[0]
+            if (category, version) in stored and not self.path(category, version).exists():
+                self.path(category, version).parent.mkdir(parents=True, exist_ok=True)
+                os.rename(entry, self.path(category, version))
+                done.append(f"restored {category}/{version}: its delete was never committed")
+            else:
+                shutil.rmtree(entry, ignore_errors=True)
+                done.append(f"removed deleted {entry.name}")
+        for folder in sorted(p for p in self.root.glob("*/*") if not p.parts[-2].startswith(".")):
+            if folder.is_dir() and (folder.parent.name, folder.name) not in stored and stale(folder):
+                shutil.rmtree(folder, ignore_errors=True)
+                done.append(f"removed {folder.parent.name}/{folder.name}: its push was never committed")
+        return done
 
 
 def _safe_member(name: str) -> PurePosixPath:
@@ -81,13 +127,36 @@ def _safe_member(name: str) -> PurePosixPath:
     return p
 
 
+def _out_of_space(e: OSError) -> InsufficientStorage | None:
+    if e.errno in (errno.ENOSPC, errno.EDQUOT):
+        return InsufficientStorage(f"the bundle store is out of disk space ({e.strerror}); nothing was stored")
+    return None
+
+
+def copy_file(src: str, dest: str) -> str:
+    """``shutil.copy2`` for ``copytree``, with a full disk as ``InsufficientStorage``."""
+    try:
+        return shutil.copy2(src, dest)
+    except OSError as e:
+        full = _out_of_space(e)
+        if full is not None:
+            raise full from None
+        raise
+
+
 def _copy_limited(src: IO[bytes], dest: Path, budget: list[int]) -> None:
-    with open(dest, "wb") as out:
-        while block := src.read(2**20):
-            budget[0] -= len(block)
-            if budget[0] < 0:
-                raise InvalidBundle(["the archive unpacks to more than the limit of unpacked bytes"])
-            out.write(block)
+    try:
+        with open(dest, "wb") as out:
+            while block := src.read(2**20):
+                budget[0] -= len(block)
+                if budget[0] < 0:
+                    raise InvalidBundle(["the archive unpacks to more than the limit of unpacked bytes"])
+                out.write(block)
+    except OSError as e:
+        full = _out_of_space(e)
+        if full is not None:
+            raise full from None
+        raise
 
 
 def _unzip(archive: IO[bytes], dest: Path, budget: list[int]) -> None:

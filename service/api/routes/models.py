@@ -74,7 +74,7 @@ def get_version(category: str, version: str, registry: RegistryDep) -> VersionDe
                 "into a staging folder, checked (manifest, every sha256, onnx.checker, input and output names, "
                 "shapes and dtypes, graph.npz, one smoke inference), then stored and recorded in one step. "
                 "Anything that fails leaves nothing behind and answers 422 with what failed.",
-    responses={201: {"links": _VERSION_LINKS}, **problem_responses(400, 401, 403, 409, 413, 415, 422)},
+    responses={201: {"links": _VERSION_LINKS}, **problem_responses(400, 401, 403, 409, 413, 415, 422, 507)},
 )
 def push_version(
     category: NewCategory,
