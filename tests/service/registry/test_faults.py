@@ -27,6 +27,14 @@ from service.settings import Settings
 def die(*_a, **_k):
     os.kill(os.getpid(), signal.SIGKILL)
 
+def then_die(owner, name):
+    # owner.name does its work, then the process is SIGKILLed before anything else happens
+    real = getattr(owner, name)
+    def wrapped(*a, **k):
+        real(*a, **k)
+        die()
+    setattr(owner, name, wrapped)
+
 settings = Settings(data_dir=Path(sys.argv[1]), models_dir=Path(sys.argv[2]), admin_token="t",
                     registry_sync_seconds=0, log_json=False)
 registry, _ = open_registry(settings, load=False)
@@ -70,11 +78,7 @@ def test_killed_after_the_push_installed_its_folder_before_the_commit(setup):
     settings, archive = setup
     killed(settings.data_dir, settings.models_dir, f"""
         from service.registry.store import BundleStore
-        real = BundleStore.install
-        def install_then_die(self, *a, **k):
-            real(self, *a, **k)
-            die()
-        BundleStore.install = install_then_die
+        then_die(BundleStore, "install")
         registry.push(open({str(archive)!r}, "rb"), category="car", actor="test")
     """)
     assert (settings.bundles_dir / "car" / "2").is_dir()  # the orphan the kill left
@@ -104,19 +108,19 @@ def test_killed_while_unpacking(setup):
         engine.dispose()
 
 
-def test_killed_during_an_activation_keeps_the_last_committed_one(setup):
-    settings, archive = setup
+def pushed(settings, archive) -> None:
     registry, engine = reopen(settings)
     with open(archive, "rb") as f:
         registry.push(f, category="car", actor="test")
     engine.dispose()
+
+
+def test_killed_during_an_activation_keeps_the_last_committed_one(setup):
+    settings, archive = setup
+    pushed(settings, archive)
     killed(settings.data_dir, settings.models_dir, """
         from service.registry.operations import ModelRegistry
-        real = ModelRegistry._make_active
-        def set_then_die(self, *a, **k):
-            real(self, *a, **k)
-            die()
-        ModelRegistry._make_active = set_then_die
+        then_die(ModelRegistry, "_make_active")
         registry.activate(category="car", version="2", actor="test")
     """)
     registry, engine = reopen(settings)
@@ -129,17 +133,10 @@ def test_killed_during_an_activation_keeps_the_last_committed_one(setup):
 
 def test_killed_during_a_delete_puts_the_files_back(setup):
     settings, archive = setup
-    registry, engine = reopen(settings)
-    with open(archive, "rb") as f:
-        registry.push(f, category="car", actor="test")
-    engine.dispose()
+    pushed(settings, archive)
     killed(settings.data_dir, settings.models_dir, """
         from service.registry.store import BundleStore
-        real = BundleStore.trash
-        def trash_then_die(self, *a, **k):
-            real(self, *a, **k)
-            die()
-        BundleStore.trash = trash_then_die
+        then_die(BundleStore, "trash")
         registry.delete(category="car", version="2", actor="test")
     """)
     assert not (settings.bundles_dir / "car" / "2").exists()  # moved to the trash, not committed
