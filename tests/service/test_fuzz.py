@@ -40,5 +40,6 @@ def test_no_server_error_and_no_failed_check(server, token, tmp_path):
         cmd += ["-H", f"Authorization: Bearer {TOKEN}"]
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=600, cwd=tmp_path)
     assert r.returncode == 0, r.stdout[-6000:] + r.stderr[-2000:]
+    print(r.stdout[r.stdout.find("WARNINGS"):][:3000])  # what it could not reach, for the log
     assert "Tested: 13" in r.stdout and " passed" in r.stdout
     assert server["process"].poll() is None
