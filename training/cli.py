@@ -80,7 +80,7 @@ def cmd_data(args: argparse.Namespace) -> int:
 
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
-                            backgrounds=args.backgrounds, render_scale=args.render_scale,
+                            backgrounds=args.backgrounds, render_scale=args.render_scale, photo=args.photo,
                             sampler=SamplerSettings(label_margin=args.label_margin))
     from tqdm import tqdm
 
@@ -170,6 +170,9 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--shard-size", type=int, default=500)
     d.add_argument("--backgrounds", type=float, default=0.0,
                    help="fraction of samples put on random clutter and cut out by GrabCut (default 0)")
+    d.add_argument("--photo", type=float, default=0.0,
+                   help="fraction of samples rendered photo-like (colour, lights, background, camera, sensor at "
+                        "random) and cut out by the service's GrabCut (default 0)")
     d.add_argument("--render-scale", type=int, default=1,
                    help="render at this multiple of the paper's 256 x 192 before preprocessing (default 1)")
     d.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)

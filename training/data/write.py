@@ -14,6 +14,12 @@ few rectangles) and cut out again by the service's own GrabCut (``remove_backgro
 "grabcut")``) before ``preprocess``, so the networks also learn from the masks GrabCut really
 produces on a photo, not only from perfect ones.
 
+With ``photo > 0``, that fraction is rendered photo-like instead (``training.data.photo``: colour,
+texture, lights, shadows, roll, field of view, truncation, occluders, background and sensor drawn
+at random) and goes the way a photo goes through the service: the decoder's grey conversion, the
+service's GrabCut in colour, the shared preprocessing. With ``photo == 0`` no draw is made for
+it, so today's data sets come out byte for byte as before.
+
 Shards of ``shard_size`` samples are written by worker processes, each to a temporary file then
 renamed; the manifest comes last. Rerunning with the same graph, seed and count keeps the shards
 already complete (checked by their sha256) and writes only the missing ones, so an interrupted
@@ -42,6 +48,7 @@ from service.registry.digest import sha256_file
 
 from . import sampler
 from .dataset import FORMAT_VERSION, MANIFEST, shard_name
+from .photo import render_photo
 from .render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 #: (elevation low, high) in degrees per category; azimuth is uniform all round everywhere
@@ -68,6 +75,9 @@ class DataSettings:
     seed: int = 0
     shard_size: int = 500
     backgrounds: float = 0.0  # fraction of samples on a random background, cut out by GrabCut
+    #: fraction of samples rendered photo-like (``training.data.photo``: colour, texture, lights,
+    #: background, camera and sensor at random) and cut out by the service's GrabCut in colour
+    photo: float = 0.0
     sampler: sampler.SamplerSettings = field(default_factory=sampler.SamplerSettings)
     #: the renderer draws (256 s) x (192 s) pixels; 1 is the paper's size. A car seen from the
     #: front covers about 90 x 70 of the paper's pixels, which ``preprocess`` blows up to 220:
@@ -75,6 +85,8 @@ class DataSettings:
     render_scale: int = 1
 
     def __post_init__(self) -> None:
+        if not 0.0 <= self.photo <= 1.0 or not 0.0 <= self.backgrounds <= 1.0:
+            raise DatasetError(f"photo and backgrounds are fractions in [0, 1], got {self.photo}, {self.backgrounds}")
         if int(self.render_scale) != self.render_scale or self.render_scale < 1:
             raise DatasetError(f"render_scale must be a whole number >= 1, got {self.render_scale}")
 
@@ -135,7 +147,8 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
                   ) -> tuple[int, np.ndarray, np.ndarray, View, int]:
     """(c, kappa (96 + K,), image (220, 220) uint8, view, background) of one sample; background:
     0 on white, 1 on clutter cut out by GrabCut, 2 on clutter that GrabCut lost (cut out by the
-    renderer's mask instead). ``distances``: the graph's ``sampler.NodeDistances``, which
+    renderer's mask instead), 3 photo-like and cut out by GrabCut in colour, 4 photo-like and lost
+    by GrabCut (cut out by the visible mask). ``distances``: the graph's ``sampler.NodeDistances``, which
     nearest-node labels need (built from ``settings`` when None)."""
     rng = sampler.sample_rng(settings.seed, sample_id)
     if distances is None and settings.sampler.nearest_labels:
@@ -144,7 +157,10 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     view = sample_view(graph.category, rng)
     mesh = trimesh.Trimesh(rec.final, rec.faces, process=False)
     width, height = settings.render_size
-    image, mask = MeshRenderer(mesh, width=width, height=height).render(view, return_mask=True)
+    renderer = MeshRenderer(mesh, width=width, height=height)
+    if settings.photo > 0 and rng.random() < settings.photo:
+        return (node, kappa, *photo_input(renderer, view, rng))
+    image, mask = renderer.render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
         return node, kappa, preprocess(image), view, 0
@@ -154,6 +170,23 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
         # GrabCut lost the object: a picture of clutter labelled as a shape teaches nothing
         return node, kappa, preprocess(photo, mask), view, 2
     return node, kappa, preprocess(cut.image, cut.mask), view, 1
+
+
+def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator) -> tuple[np.ndarray, View, int]:
+    """(network image (220, 220) uint8, view, background code 3 or 4) of a photo-like render,
+    treated as the service treats a photo: grey as decoding makes it, the service's GrabCut in
+    colour, the shared preprocessing."""
+    from PIL import Image
+
+    rgb, visible = render_photo(renderer.mesh, view, rng, width=renderer.width, height=renderer.height,
+                                renderer=renderer)
+    gray = np.asarray(Image.fromarray(rgb).convert("L"))
+    cut = remove_background(gray, "grabcut", colour=rgb)
+    if not visible.any():
+        return preprocess(gray), view, 4
+    if cut.mask is None or (cut.mask & visible).sum() < MIN_CUTOUT_IOU * (cut.mask | visible).sum():
+        return preprocess(gray, visible), view, 4
+    return preprocess(cut.image, cut.mask), view, 3
 
 
 # Set in the parent before the workers fork; read-only in the workers.
@@ -192,7 +225,8 @@ def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> 
             "seed": settings.seed, "count": settings.count, "shard_size": settings.shard_size,
             "backgrounds": settings.backgrounds,
             "sampler": sampler.describe(settings.sampler)} | (
-            {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {})
+            {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {}) | (
+            {"photo": settings.photo} if settings.photo > 0 else {})
 
 
 def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,

@@ -1,0 +1,76 @@
+"""Photo-like renders: deterministic by seed, the visible mask is the truth, colour and background
+vary, and the writer sends them through the service's cut-out and preprocessing."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+import trimesh
+
+from training.data.dataset import load_dataset
+from training.data.photo import DEFAULT_PHOTO, PhotoSettings, region_of_faces, render_photo
+from training.data.render import MeshRenderer, View
+from training.data.write import DataSettings, write_dataset
+
+VIEW = View(azimuth=35.0, elevation=20.0)
+QUIET = PhotoSettings(roll=0.0, fov=(30.0, 30.0), truncate=0.0, occlude=0.0, blur=(0.0, 0.0), noise=(0.0, 0.0),
+                      jpeg=(95, 95))
+
+
+@pytest.fixture(scope="module")
+def mesh():
+    return trimesh.creation.capsule(0.6, 0.25, count=[16, 16])
+
+
+def test_the_same_generator_draws_the_same_photo(mesh):
+    a, ma = render_photo(mesh, VIEW, np.random.default_rng(1), width=128, height=96)
+    b, mb = render_photo(mesh, VIEW, np.random.default_rng(1), width=128, height=96)
+    c, _ = render_photo(mesh, VIEW, np.random.default_rng(2), width=128, height=96)
+    np.testing.assert_array_equal(a, b)
+    np.testing.assert_array_equal(ma, mb)
+    assert a.shape == (96, 128, 3) and a.dtype == np.uint8 and np.abs(a.astype(int) - c).mean() > 10
+
+
+def test_without_camera_changes_the_mask_is_the_clean_render_s(mesh):
+    _, clean = MeshRenderer(mesh, width=128, height=96).render(VIEW, return_mask=True)
+    _, mask = render_photo(mesh, VIEW, np.random.default_rng(3), width=128, height=96, settings=QUIET)
+    np.testing.assert_array_equal(mask, clean)
+
+
+def test_backgrounds_and_objects_are_in_colour_and_not_white(mesh):
+    rgb, mask = render_photo(mesh, VIEW, np.random.default_rng(4), width=128, height=96, settings=QUIET)
+    assert (rgb[~mask] < 250).any(axis=1).mean() > 0.9  # not the renders' white
+    spread = [rgb[mask].astype(int).std(axis=0).mean() for rgb, mask in
+              (render_photo(mesh, VIEW, np.random.default_rng(s), width=128, height=96) for s in range(8))]
+    assert np.median(spread) > 3  # shading, texture and highlights vary over the object
+
+
+def test_colour_regions_are_mirror_symmetric(mesh):
+    box = trimesh.creation.box((0.8, 0.4, 0.3)).subdivide().subdivide()
+    mirror = trimesh.Trimesh(box.vertices * [-1, 1, 1], box.faces, process=False)  # face i mirrors face i
+    regions = region_of_faces(box, np.random.default_rng(5), 4)
+    np.testing.assert_array_equal(regions, region_of_faces(mirror, np.random.default_rng(5), 4))
+    assert len(set(regions)) > 1
+
+
+def test_truncation_and_occluders_cut_the_visible_mask(mesh):
+    _, full = MeshRenderer(mesh, width=128, height=96).render(VIEW, return_mask=True)
+    settings = replace(QUIET, truncate=1.0, occlude=1.0)
+    smaller = [render_photo(mesh, VIEW, np.random.default_rng(s), width=128, height=96, settings=settings)[1].sum()
+               for s in range(5)]
+    assert all(n < full.sum() for n in smaller)
+
+
+def test_the_writer_cuts_photo_like_samples_out_like_the_service(graph_path, tmp_path):
+    small = DataSettings(count=6, seed=5, shard_size=6)
+    write_dataset(graph_path, tmp_path / "clean", small, workers=1)
+    write_dataset(graph_path, tmp_path / "photo", replace(small, photo=1.0), workers=1)
+    clean, photo = load_dataset(tmp_path / "clean"), load_dataset(tmp_path / "photo")
+    assert clean.background.sum() == 0 and set(photo.background) <= {3, 4}
+    np.testing.assert_array_equal(photo.kappa, clean.kappa)  # the same shapes, other pictures
+    assert not np.array_equal(photo.images, clean.images)
+    for img in photo.images:  # what reaches the networks is a cut-out on white, as in the service
+        assert (img[0] == 255).mean() > 0.5 and (img < 250).mean() > 0.02
+
+
+def test_default_settings_are_recorded_ranges():
+    assert DEFAULT_PHOTO.fov[0] < DEFAULT_PHOTO.fov[1] and 0 <= DEFAULT_PHOTO.truncate <= 1
