@@ -200,7 +200,7 @@ def load_mesh(path: Path | str, *, max_bytes: int = DEFAULT_MAX_BYTES) -> trimes
     vertices, faces, points = _merge_scene(scene)
     if len(faces) == 0:
         if len(vertices) + points == 0:
-            raise MeshError(path, "parses to nothing (no vertices, no faces)")
+            raise MeshError(path, f"parses to nothing as {ext[1:].upper()} (no vertices, no faces)")
         raise MeshError(path, f"point cloud, no faces ({len(vertices) + points} points)")
     if faces.min() < 0 or faces.max() >= len(vertices):
         raise MeshError(path, "faces refer to vertices that do not exist")
