@@ -26,8 +26,7 @@ import httpx
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from tests.service.servers import HealthProbe, serving  # noqa: E402
-from tests.service.test_overload import phone_photo, rss_mb  # noqa: E402
+from tests.service.servers import HealthProbe, phone_photo, rss_mb, serving  # noqa: E402
 
 
 def pct(values: list[float], q: float) -> float:

@@ -22,8 +22,7 @@ import numpy as np
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from training import metrics as M
-from training.data import sampler
-from training.data.write import node_distances, render_sample, settings_from_manifest
+from training.data.write import draw_samples, settings_from_manifest
 from training.evaluate import OnnxBundle
 
 #: the gains compared (0: the FFD alone, 1: the paper's blend)
@@ -38,11 +37,8 @@ def fresh_draws(data_dir: Path, gt_graph: Path, ids: np.ndarray) -> tuple[Catego
     """(the ground-truth graph, ``render_sample`` of each id) drawn like the data set's own samples
     (its manifest's settings, graph and displacement prior)."""
     manifest = json.loads((Path(data_dir) / "manifest.json").read_text())
-    settings = settings_from_manifest(manifest)
     graph = load_graph(gt_graph)
-    prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
-    distances = node_distances(graph, settings)
-    return graph, [render_sample(graph, prior, settings, int(i), distances) for i in ids]
+    return graph, draw_samples(graph, settings_from_manifest(manifest), ids)
 
 
 def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SAMPLES,

@@ -25,8 +25,7 @@ from scipy.optimize import minimize_scalar
 from service.geometry.graph import CategoryGraph
 from service.geometry.reconstruct import reconstruct
 from training import metrics as M
-from training.data import sampler
-from training.data.write import DataSettings, node_distances, render_sample
+from training.data.write import DataSettings, draw_samples
 from training.evaluate import OnnxBundle
 
 #: sample ids of the confidence calibration start here (the blend-gain draws use 10**9 onwards)
@@ -75,13 +74,6 @@ def fit_temperature(logits: np.ndarray, labels: np.ndarray) -> float:
     return float(np.exp(res.x))
 
 
-def fresh_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) -> list[tuple]:
-    """``render_sample`` of each id, drawn like the data set with ``settings`` on ``graph``."""
-    prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
-    distances = node_distances(graph, settings)
-    return [render_sample(graph, prior, settings, int(i), distances) for i in ids]
-
-
 def calibrate_bundle(bundle: Path, settings: DataSettings, graph: CategoryGraph | None = None, *,
                      samples: int = SAMPLES, geometry: int = 100, seed: int = 0) -> dict[str, Any]:
     """``manifest.calibration`` of ``bundle`` (module docstring): ``temperature``, ``ece`` and
@@ -90,7 +82,7 @@ def calibrate_bundle(bundle: Path, settings: DataSettings, graph: CategoryGraph 
     model = OnnxBundle(bundle)
     graph = model.graph if graph is None else graph
     ids = FIRST_ID + np.arange(samples)
-    drawn = fresh_samples(graph, settings, ids)
+    drawn = draw_samples(graph, settings, ids)
     out = model.infer(np.stack([d[2] for d in drawn]))
     logits, labels = out["logits"].astype(np.float64), np.array([d[0] for d in drawn])
     fit, held = np.arange(samples) % 2 == 0, np.arange(samples) % 2 == 1

@@ -175,16 +175,14 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 def cmd_recalibrate(args: argparse.Namespace) -> int:
     from service.registry.bundle import read_manifest
     from training.calibration import recalibrate
-    from training.data.sampler import SamplerSettings
-    from training.data.write import DataSettings
+    from training.data.write import settings_from_manifest
 
     t0 = time.perf_counter()
-    manifest = read_manifest(args.bundle)
-    recorded = dict(manifest.training.get("data_sampler") or {})
-    known = set(SamplerSettings.__dataclass_fields__)
-    sampler_settings = SamplerSettings(**{k: v for k, v in recorded.items() if k in known})
-    settings = DataSettings(seed=int(manifest.training.get("seed", 0)), sampler=sampler_settings,
-                            render_scale=args.render_scale)
+    training = read_manifest(args.bundle).training
+    # the data set's settings as its manifest would hold them (what the bundle recorded of them)
+    settings = settings_from_manifest({"settings": {"seed": int(training.get("seed", 0)),
+                                                    "sampler": training.get("data_sampler") or {},
+                                                    "render_scale": args.render_scale}})
     out = recalibrate(args.bundle, args.out, args.version, settings, samples=args.samples)
     c = json.loads((out / "manifest.json").read_text())["calibration"]
     pr = c.get("projection", {})

@@ -46,6 +46,9 @@ WORK_SIDE = 768
 #: photo (1632 px) decodes at 1/2 (816 px), not whole; a 12 MP one (4032 px) at 1/4 (1008 px)
 DRAFT_FRACTION = 0.75
 
+#: modes of more than 8 bits a channel, scaled to 0..255 rather than converted
+_WIDE_MODES = ("I;16", "I;16B", "I;16L", "I", "F")
+
 #: EXIF orientations that turn the stored image by 90 degrees (width and height swap)
 _SWAPPING_ORIENTATIONS = {5, 6, 7, 8}
 
@@ -117,7 +120,12 @@ def decode_photo(data: bytes, *, max_bytes: int, max_pixels: int, max_side: int 
 
 def _photo(img: Image.Image, size: tuple[int, int], max_side: int | None) -> Photo:
     alpha = _opaque(img)
-    gray, rgb = _to_gray(img), _to_rgb(img)
+    if img.mode in _WIDE_MODES:
+        gray = _wide_to_gray(img)
+        rgb = np.repeat(gray[..., None], 3, axis=2)
+    else:
+        rgb = _to_rgb(img)
+        gray = np.asarray(Image.fromarray(rgb).convert("L"), dtype=np.uint8).copy()  # Pillow's ITU-R 601 luma
     h, w = gray.shape
     if max_side is not None and max(h, w) > max_side:
         k = max_side / max(h, w)
@@ -140,9 +148,7 @@ def _opaque(img: Image.Image) -> np.ndarray | None:
 
 
 def _to_rgb(img: Image.Image) -> np.ndarray:
-    """(H, W, 3) uint8 colour of a loaded PIL image of any mode; transparency becomes white."""
-    if img.mode in ("I;16", "I;16B", "I;16L", "I", "F"):
-        return np.repeat(_to_gray(img)[..., None], 3, axis=2)
+    """(H, W, 3) uint8 colour of a loaded 8-bit PIL image of any mode; transparency becomes white."""
     if img.mode == "P" and "transparency" in img.info:
         img = img.convert("RGBA")
     if img.mode in ("RGBA", "LA", "PA", "La", "RGBa"):
@@ -151,16 +157,8 @@ def _to_rgb(img: Image.Image) -> np.ndarray:
     return np.asarray(img.convert("RGB"), dtype=np.uint8).copy()
 
 
-def _to_gray(img: Image.Image) -> np.ndarray:
-    """(H, W) uint8 from a loaded PIL image of any mode; transparency becomes white."""
-    if img.mode in ("I;16", "I;16B", "I;16L", "I", "F"):
-        a = np.asarray(img, dtype=np.float64)
-        top = 65535.0 if img.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
-        return np.clip(np.rint(a / top * 255.0), 0, 255).astype(np.uint8)
-    if img.mode == "P" and "transparency" in img.info:
-        img = img.convert("RGBA")
-    if img.mode in ("RGBA", "LA", "PA", "La", "RGBa"):
-        rgba = img.convert("RGBA")
-        white = Image.new("RGBA", rgba.size, (255, 255, 255, 255))
-        img = Image.alpha_composite(white, rgba)
-    return np.asarray(img.convert("L"), dtype=np.uint8).copy()
+def _wide_to_gray(img: Image.Image) -> np.ndarray:
+    """(H, W) uint8 of a 16-bit, 32-bit or float image, scaled to 0..255."""
+    a = np.asarray(img, dtype=np.float64)
+    top = 65535.0 if img.mode.startswith("I;16") or a.max(initial=0) > 255 else 255.0
+    return np.clip(np.rint(a / top * 255.0), 0, 255).astype(np.uint8)

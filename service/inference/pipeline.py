@@ -161,9 +161,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("regressor")
     prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.calibration.temperature)
     node = prediction.node
-    projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)
-    mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node),
-                       dp_bounds=model.dp_bounds)
+    projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)  # once, kept for the answer
+    mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node))
     watch.lap("geometry")
     shown = None if cutout.box is None else [round(v / photo.scale) for v in cutout.box]
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,

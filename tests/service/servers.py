@@ -1,6 +1,7 @@
 """A real ``image2mesh serve`` (uvicorn) on a loopback port, for the tests that need one."""
 from __future__ import annotations
 
+import io
 import os
 import socket
 import subprocess
@@ -12,6 +13,8 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import httpx
+import numpy as np
+from PIL import Image
 
 from tests.service.helpers import TOKEN
 
@@ -88,3 +91,22 @@ class HealthProbe:
     def __exit__(self, *exc: object) -> None:
         self._stop.set()
         self._thread.join(10)
+
+
+def phone_photo(seed: int = 0) -> bytes:
+    """A 12 MP (3024 x 4032) JPEG: a dark car-like blob on a textured street, about 2 MB."""
+    rng = np.random.default_rng(seed)
+    small = rng.integers(60, 200, (63, 84, 3)).astype(np.uint8)
+    small[25:45, 20:60] = (150, 20, 30)
+    img = Image.fromarray(small).resize((3024, 4032), Image.Resampling.BICUBIC)
+    buf = io.BytesIO()
+    img.save(buf, format="JPEG", quality=92)
+    return buf.getvalue()
+
+
+def rss_mb(pid: int) -> float:
+    with open(f"/proc/{pid}/status") as f:
+        for line in f:
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024
+    return float("nan")

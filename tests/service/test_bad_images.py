@@ -13,8 +13,7 @@ import pytest
 from PIL import Image
 
 from tests.service.helpers import relabel
-from tests.service.servers import serving
-from tests.service.test_overload import rss_mb
+from tests.service.servers import rss_mb, serving
 
 
 def save(img: Image.Image, fmt: str, **kw) -> bytes:

@@ -3,38 +3,16 @@ every client gets an answer (a mesh, or 503 with Retry-After at once), memory st
 /healthz keeps answering."""
 from __future__ import annotations
 
-import io
 import time
 from concurrent.futures import ThreadPoolExecutor
 
 import httpx
-import numpy as np
 import pytest
-from PIL import Image
 
 from tests.service.helpers import relabel
-from tests.service.servers import HealthProbe, serving
+from tests.service.servers import HealthProbe, phone_photo, rss_mb, serving
 
 CLIENTS = 16
-
-
-def phone_photo(seed: int = 0) -> bytes:
-    """A 12 MP (3024 x 4032) JPEG: a dark car-like blob on a textured street, about 2 MB."""
-    rng = np.random.default_rng(seed)
-    small = rng.integers(60, 200, (63, 84, 3)).astype(np.uint8)
-    small[25:45, 20:60] = (150, 20, 30)
-    img = Image.fromarray(small).resize((3024, 4032), Image.Resampling.BICUBIC)
-    buf = io.BytesIO()
-    img.save(buf, format="JPEG", quality=92)
-    return buf.getvalue()
-
-
-def rss_mb(pid: int) -> float:
-    with open(f"/proc/{pid}/status") as f:
-        for line in f:
-            if line.startswith("VmRSS:"):
-                return int(line.split()[1]) / 1024
-    return float("nan")
 
 
 @pytest.mark.slow

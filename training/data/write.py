@@ -172,6 +172,15 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     return node, kappa, preprocess(cut.image, cut.mask), view, 1
 
 
+def draw_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) -> list[tuple]:
+    """``render_sample`` of each of ``ids``, drawn like a data set written with ``settings`` on
+    ``graph`` (its displacement prior and node distances made once); the export-time calibrations'
+    fresh draws."""
+    prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
+    distances = node_distances(graph, settings)
+    return [render_sample(graph, prior, settings, int(i), distances) for i in ids]
+
+
 def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator) -> tuple[np.ndarray, View, int]:
     """(network image (220, 220) uint8, view, background code 3 or 4) of a photo-like render,
     treated as the service treats a photo: grey as decoding makes it, the service's GrabCut in

@@ -10,6 +10,7 @@ import subprocess
 import sys
 import textwrap
 import zipfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import pytest
@@ -49,20 +50,25 @@ def killed(data_dir: Path, models_dir: Path, code: str) -> None:
     assert r.returncode == -signal.SIGKILL, r.stdout + r.stderr
 
 
+@contextmanager
+def reopened(settings):
+    """The registry as a fresh start opens it (recovery included), its engine closed at the end."""
+    registry, engine = open_registry(settings, load=False)
+    try:
+        yield registry
+    finally:
+        engine.dispose()
+
+
 @pytest.fixture
 def setup(tmp_path, models_dir, bundle_cache):
     """A registry seeded with the fixture models (car active at 1), and a car bundle 2 as a zip."""
     settings = make_settings(tmp_path, models_dir, recover_after_seconds=0)
-    registry, engine = open_registry(settings, load=False)
-    engine.dispose()
+    with reopened(settings):
+        pass
     archive = tmp_path / "v2.zip"
     archive.write_bytes(zip_folder(relabel(bundle_cache("car", "2"), tmp_path / "v2", "2")))
     return settings, archive
-
-
-def reopen(settings):
-    registry, engine = open_registry(settings, load=False)
-    return registry, engine
 
 
 def car_versions(registry) -> list[str]:
@@ -82,14 +88,11 @@ def test_killed_after_the_push_installed_its_folder_before_the_commit(setup):
         registry.push(open({str(archive)!r}, "rb"), category="car", actor="test")
     """)
     assert (settings.bundles_dir / "car" / "2").is_dir()  # the orphan the kill left
-    registry, engine = reopen(settings)
-    try:
+    with reopened(settings) as registry:
         assert car_versions(registry) == ["1"] and registry.category("car").active_version == "1"
         assert not (settings.bundles_dir / "car" / "2").exists()
         with open(archive, "rb") as f:  # and the push can be made again
             assert registry.push(f, category="car", actor="test").version == "2"
-    finally:
-        engine.dispose()
 
 
 def test_killed_while_unpacking(setup):
@@ -100,19 +103,14 @@ def test_killed_while_unpacking(setup):
         registry.push(open({str(archive)!r}, "rb"), category="car", actor="test")
     """)
     assert any((settings.bundles_dir / ".staging").iterdir())
-    registry, engine = reopen(settings)
-    try:
+    with reopened(settings) as registry:
         assert not any((settings.bundles_dir / ".staging").iterdir())
         assert car_versions(registry) == ["1"]
-    finally:
-        engine.dispose()
 
 
 def pushed(settings, archive) -> None:
-    registry, engine = reopen(settings)
-    with open(archive, "rb") as f:
+    with reopened(settings) as registry, open(archive, "rb") as f:
         registry.push(f, category="car", actor="test")
-    engine.dispose()
 
 
 def test_killed_during_an_activation_keeps_the_last_committed_one(setup):
@@ -123,12 +121,9 @@ def test_killed_during_an_activation_keeps_the_last_committed_one(setup):
         then_die(ModelRegistry, "_make_active")
         registry.activate(category="car", version="2", actor="test")
     """)
-    registry, engine = reopen(settings)
-    try:
+    with reopened(settings) as registry:
         assert registry.category("car").active_version == "1"
         assert registry.activate(category="car", version="2", actor="test").active_version == "2"
-    finally:
-        engine.dispose()
 
 
 def test_killed_during_a_delete_puts_the_files_back(setup):
@@ -140,14 +135,11 @@ def test_killed_during_a_delete_puts_the_files_back(setup):
         registry.delete(category="car", version="2", actor="test")
     """)
     assert not (settings.bundles_dir / "car" / "2").exists()  # moved to the trash, not committed
-    registry, engine = reopen(settings)
-    try:
+    with reopened(settings) as registry:
         assert car_versions(registry) == ["1", "2"] and (settings.bundles_dir / "car" / "2" / "manifest.json").is_file()
         assert not any((settings.bundles_dir / ".trash").iterdir())
         registry.delete(category="car", version="2", actor="test")
         assert car_versions(registry) == ["1"]
-    finally:
-        engine.dispose()
 
 
 def test_young_leftovers_are_left_alone(setup):
@@ -155,8 +147,8 @@ def test_young_leftovers_are_left_alone(setup):
     settings, _ = setup
     staging = settings.bundles_dir / ".staging" / "someone-else"
     staging.mkdir(parents=True)
-    registry, engine = open_registry(settings.model_copy(update={"recover_after_seconds": 3600}), load=False)
-    engine.dispose()
+    with reopened(settings.model_copy(update={"recover_after_seconds": 3600})):
+        pass
     assert staging.is_dir()
 
 
