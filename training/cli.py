@@ -81,16 +81,20 @@ def cmd_data(args: argparse.Namespace) -> int:
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
                             backgrounds=args.backgrounds, render_scale=args.render_scale, photo=args.photo,
-                            sampler=SamplerSettings(label_margin=args.label_margin))
+                            eval_count=args.eval_count, sampler=SamplerSettings(label_margin=args.label_margin))
     from tqdm import tqdm
 
-    with tqdm(total=args.count, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
+    from training.data.write import eval_ids
+
+    total = args.count + 2 * len(eval_ids(settings))
+    with tqdm(total=total, desc="rendering", unit="img", file=sys.stderr, dynamic_ncols=True) as bar:
         manifest = write_dataset(graph_path, args.out, settings, workers=args.workers, progress=bar.update)
     if args.sheet:
         from training.data.sheet import sample_sheet
 
         print(f"contact sheet: {sample_sheet(args.out, args.out / 'samples.png')}")
-    print(f"{manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
+    extra = f", evaluation splits clean and photo of {manifest['eval']['count']} each" if "eval" in manifest else ""
+    print(f"{manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test{extra}) "
           f"in {len(manifest['shards'])} shards written to {args.out} in {manifest['seconds']} s")
     return 0
 
@@ -173,6 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
     d.add_argument("--photo", type=float, default=0.0,
                    help="fraction of samples rendered photo-like (colour, lights, background, camera, sensor at "
                         "random) and cut out by the service's GrabCut (default 0)")
+    d.add_argument("--eval-count", type=int, default=0, metavar="N",
+                   help="render the first N test samples again as two evaluation splits, clean (on white) and "
+                        "photo-like, that image2mesh evaluate reports on (default 0: none; an existing set gains "
+                        "them by running again with N)")
     d.add_argument("--render-scale", type=int, default=1,
                    help="render at this multiple of the paper's 256 x 192 before preprocessing (default 1)")
     d.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)

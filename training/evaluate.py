@@ -1,5 +1,11 @@
 """Evaluate a bundle on its data set's 30 % test split, the way the service runs it.
 
+A data set written with evaluation splits (``training.data.write``, ``eval_count``) is evaluated
+on both (``evaluate_splits``): ``clean``, the paper's kind of test image, gives the headline
+metrics, and ``photo``, the same test shapes rendered photo-like and cut out by the service's
+GrabCut, lands in ``metrics["splits"]["photo"]``; the report shows Table 1 on both and draws its
+figure from the photo-like split. Sets without them are evaluated on their test split, as before.
+
 Inference goes through the bundle's ONNX files in onnxruntime and the NumPy
 ``service.geometry.reconstruct`` (no torch, no training code): node ``c = argmax(logits)``,
 then ``reconstruct(graph, c, kappa, blend gain, node c's shrink gain)`` whose three stages are
@@ -45,7 +51,7 @@ from service.inference.model import merge_mirrors, with_mirrors
 from service.registry.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
 from service.registry.digest import sha256_file
 from training import metrics as M
-from training.data.dataset import Dataset, load_dataset
+from training.data.dataset import Dataset, eval_splits, load_dataset
 
 METHODS = ("template", "template_ffd", "full")
 
@@ -156,6 +162,9 @@ class Evaluation:
     gt_graph: Path
     settings: EvalSettings
     test: Dataset | None = field(default=None, repr=False)
+    split: str = "test"  # the data set's test split, or one of its evaluation splits
+    #: the same bundle on the data set's other evaluation splits (``evaluate_splits``)
+    others: dict[str, Evaluation] = field(default_factory=dict, repr=False)
 
 
 def ground_truth_graph(bundle: Path, data_manifest: dict[str, Any], gt_graph: Path | None = None) -> Path:
@@ -235,27 +244,56 @@ def _summarise(test: Dataset, out: dict[str, np.ndarray], predicted: np.ndarray,
     return metrics
 
 
-def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | None = None,
+def evaluate_splits(bundle: Path, data: Path | None = None, *, gt_graph: Path | None = None,
                     settings: EvalSettings | None = None, progress: bool = True) -> Evaluation:
+    """The bundle on every evaluation split of ``data`` (module docstring): the ``clean`` split's
+    evaluation with the others in ``.others`` and their metrics in ``metrics["splits"]``; on the
+    test split alone when the set has no evaluation splits."""
+    bundle = Path(bundle)
+    data_dir = _data_dir(bundle, data)
+    splits = eval_splits(json.loads((data_dir / "manifest.json").read_text()))
+    if not splits:
+        return evaluate_bundle(bundle, data_dir, gt_graph=gt_graph, settings=settings, progress=progress)
+    first, *rest = splits
+    main = evaluate_bundle(bundle, data_dir, split=first, gt_graph=gt_graph, settings=settings, progress=progress)
+    for name in rest:
+        main.others[name] = evaluate_bundle(bundle, data_dir, split=name, gt_graph=gt_graph, settings=settings,
+                                            progress=progress)
+    main.metrics["splits"] = {name: ev.metrics for name, ev in main.others.items()}
+    return main
+
+
+def _data_dir(bundle: Path, data: Path | None) -> Path:
+    """``data``, or the data set the bundle's manifest recorded; EvaluationError if there is none."""
+    manifest_path = Path(bundle) / "manifest.json"
+    recorded = json.loads(manifest_path.read_text()).get("training", {}).get("data_path") if (
+        data is None and manifest_path.is_file()) else None
+    data_dir = Path(data or recorded or "")
+    if not (data_dir / "manifest.json").is_file():
+        raise EvaluationError(f"no data set at {data_dir}; pass --data")
+    return data_dir
+
+
+def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None = None,
+                    gt_graph: Path | None = None, settings: EvalSettings | None = None,
+                    progress: bool = True) -> Evaluation:
     """Evaluate the bundle folder on the test split of ``data`` (default: the data set it was
-    trained on, from its manifest)."""
+    trained on, from its manifest), or on its evaluation split ``split``."""
     settings = settings or EvalSettings()
     if settings.geometry_limit is not None and settings.geometry_limit < 1:
         raise EvaluationError(f"geometry_limit must be at least 1 (or None for all), got {settings.geometry_limit}")
     bundle = Path(bundle)
     model = OnnxBundle(bundle)
     manifest = model.manifest
-    data_dir = Path(data or manifest.get("training", {}).get("data_path") or "")
-    if not (data_dir / "manifest.json").is_file():
-        raise EvaluationError(f"no data set at {data_dir}; pass --data")
-    dataset = load_dataset(data_dir)
+    data_dir = _data_dir(bundle, data)
+    dataset = load_dataset(data_dir, split)
     K = model.graph.n_nodes
     if int(dataset.manifest["nodes"]) != K or manifest.get("graph", {}).get("nodes") != K:
         raise EvaluationError(f"the data set has {dataset.manifest['nodes']} nodes, the bundle {K}")
     graph_path = ground_truth_graph(bundle, dataset.manifest, gt_graph)
     test = dataset.test()
     if len(test) == 0:
-        raise EvaluationError(f"{data_dir}: the test split is empty")
+        raise EvaluationError(f"{data_dir}: the {split or 'test'} split is empty")
     out = model.infer(test.images, settings.batch_size)
     predicted = out["logits"].argmax(axis=1).astype(np.int64)
     kappa_pred = out["kappa"].astype(np.float64)
@@ -277,6 +315,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
     dist[chosen], ious[chosen] = measured[:, :3], measured[:, 3:]
 
     metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
+    metrics["split"] = split or "test"
     metrics["blend_gain"] = model.blend_gain
     metrics["mirror"] = model.mirror
     if "cae_se" not in out:
@@ -286,7 +325,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, gt_graph: Path | 
     for i, m in enumerate(METHODS):
         samples[f"dist3d_{m}"], samples[f"iou_{m}"] = dist[:, i], ious[:, i]
     return Evaluation(metrics=metrics, samples=samples, manifest=manifest, bundle=bundle, data_dir=data_dir,
-                      gt_graph=graph_path, settings=settings, test=test)
+                      gt_graph=graph_path, settings=settings, test=test, split=split or "test")
 
 
 # -- the report ---------------------------------------------------------------------------------
@@ -549,27 +588,46 @@ def _options(manifest: dict[str, Any]) -> str:
     return ", ".join(parts)
 
 
+def compared_metrics(evaluation: Evaluation, other: Path) -> tuple[dict[str, Any], dict[str, Any], bool]:
+    """(manifest, metrics, on the same splits) of another bundle beside ``evaluation``: its own
+    evaluation when that was made on the same data set, splits and settings, else the bundle
+    evaluated again on this evaluation's splits (its manifest's metrics where it cannot be: a
+    graph of another size)."""
+    manifest = json.loads((Path(other) / "manifest.json").read_text())
+    metrics = manifest.get("metrics", {})
+    recorded = manifest.get("training", {}).get("data_path")
+    same = (recorded is not None and Path(recorded).resolve() == evaluation.data_dir.resolve()
+            and metrics.get("split", "test") == evaluation.split
+            and set(metrics.get("splits", {})) == set(evaluation.others)
+            and (metrics.get("n_geometry"), metrics.get("n_points")) == (evaluation.metrics["n_geometry"],
+                                                                         evaluation.metrics["n_points"]))
+    if same:
+        return manifest, metrics, True
+    try:
+        again = evaluate_splits(other, evaluation.data_dir, gt_graph=evaluation.gt_graph, settings=evaluation.settings,
+                                progress=False)
+    except EvaluationError:
+        return manifest, metrics, False
+    return manifest, again.metrics, True
+
+
 def compare_section(evaluation: Evaluation, others: list[Path]) -> list[str]:
-    """A table of this bundle's metrics beside other bundles' (their manifests' evaluation): the
-    way to compare options beyond the paper with the paper's own setup."""
-    m0 = evaluation.manifest
-    lines = ["| bundle | options | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU | IoU template / +FFD |",
-             "|---|---|---|---|---|---|---|---|---|"]
+    """A table of this bundle's metrics beside other bundles' on the same splits (``compared_metrics``):
+    the way to compare options beyond the paper with the paper's own setup, and new bundles with old."""
+    lines = ["| bundle | options | split | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU "
+             "| IoU template / +FFD |", "|---|---|---|---|---|---|---|---|---|---|"]
     notes = []
-    for manifest, metrics in [(m0, evaluation.metrics)] + [
-            (man := json.loads((Path(o) / "manifest.json").read_text()), man.get("metrics", {})) for o in others]:
-        b = metrics.get("baselines", {})
-        lines.append(f"| {manifest.get('version')} | {_options(manifest)} | {100 * metrics['accuracy']:.2f} | "
-                     f"{100 * metrics['precision']:.2f} | {100 * metrics['recall']:.2f} | {metrics['kappa_mse']:.4f} | "
-                     f"{metrics['dist3d']:.4f} | {metrics['iou']:.3f} | {b['template']['iou']:.3f} / "
-                     f"{b['template_ffd']['iou']:.3f} |")
-        same_data = (manifest.get("graph", {}).get("source_sha256") == m0.get("graph", {}).get("source_sha256")
-                     and manifest.get("training", {}).get("data_size") == m0.get("training", {}).get("data_size"))
-        same_eval = (metrics.get("n_geometry"), metrics.get("n_points")) == (evaluation.metrics["n_geometry"],
-                                                                             evaluation.metrics["n_points"])
-        if not (same_data and same_eval):
-            notes.append(f"- {manifest.get('version')}: {'another data set' if not same_data else 'other'} "
-                         f"{'' if same_data else 'and '}evaluation settings; not strictly comparable.")
+    for manifest, metrics, same in [(evaluation.manifest, evaluation.metrics, True)] + [
+            compared_metrics(evaluation, o) for o in others]:
+        for split, m in [(metrics.get("split", "test"), metrics), *metrics.get("splits", {}).items()]:
+            b = m.get("baselines", {})
+            lines.append(f"| {manifest.get('version')} | {_options(manifest)} | {SPLIT_NAMES.get(split, split)} | "
+                         f"{100 * m['accuracy']:.2f} | {100 * m['precision']:.2f} | {100 * m['recall']:.2f} | "
+                         f"{m['kappa_mse']:.4f} | {m['dist3d']:.4f} | {m['iou']:.3f} | {b['template']['iou']:.3f} / "
+                         f"{b['template_ffd']['iou']:.3f} |")
+        if not same:
+            notes.append(f"- {manifest.get('version')}: its own evaluation, on another data set; not strictly "
+                         "comparable.")
     return lines + [""] + notes + ([""] if notes else [])
 
 
@@ -582,6 +640,38 @@ def _finetune_note(cfg: dict[str, Any], log: dict[str, Any], setup: str) -> str:
     return (f"; then {cfg['finetune_epochs']} epochs of joint fine-tuning (beyond the paper: encoder, decoder and "
             f"both heads on reconstruction + classifier + {cfg.get('finetune_weights', [1, 1, 10])[2]:g} x regressor "
             f"losses{'' if minutes is None else f', {minutes:.1f} min'}), not in the times above")
+
+
+SPLIT_NAMES = {"test": "test", "clean": "clean", "photo": "photo-like"}
+FIGURE_CLEAN = "figure-clean.png"
+
+
+def _split_label(evaluation: Evaluation) -> str:
+    return f", {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split" if evaluation.others else ""
+
+
+def splits_section(evaluation: Evaluation) -> list[str]:
+    """The bundle on each evaluation split side by side ([] for a set with its test split alone)."""
+    if not evaluation.others:
+        return []
+    lines = ["## The test splits", "",
+             f"The first {evaluation.metrics['n_test']} test samples, drawn again with the same shapes and viewpoints: "
+             "`clean` as the paper's test images (grey Lambert, headlight, white background), `photo-like` with "
+             "colour, texture, lights, shadows, camera, background, occluders and sensor at random "
+             "(`training.data.photo`), then cut out by the service's own GrabCut in colour and preprocessed as a "
+             "request is.", "",
+             "| split | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU | IoU template / +FFD "
+             "| cut-outs lost |", "|---|---|---|---|---|---|---|---|---|"]
+    for ev in (evaluation, *evaluation.others.values()):
+        m, b = ev.metrics, ev.metrics["baselines"]
+        lost = "-" if ev.test is None else f"{100 * np.mean(ev.test.background == 4):.1f} %"
+        lines.append(f"| {SPLIT_NAMES.get(ev.split, ev.split)} | {100 * m['accuracy']:.2f} | "
+                     f"{100 * m['precision']:.2f} | {100 * m['recall']:.2f} | {m['kappa_mse']:.4f} | "
+                     f"{m['dist3d']:.4f} | {m['iou']:.3f} | {b['template']['iou']:.3f} / "
+                     f"{b['template_ffd']['iou']:.3f} | {lost} |")
+    return lines + ["", "Cut-outs lost: photo-like images whose GrabCut mask overlaps the object's visible pixels by "
+                    "less than half (IoU). They are evaluated as the service would serve them, lost cut-out and "
+                    "all: these figures are the whole path's, background removal included.", ""]
 
 
 def _render_size(evaluation: Evaluation) -> str:
@@ -605,10 +695,15 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     lines = [f"# Image2Mesh evaluation: {category}, bundle {version}", "",
              f"Bundle `{evaluation.bundle}`; preset `{tr.get('preset')}`, seed {tr.get('seed')}; data set "
              f"`{evaluation.data_dir}`: {tr.get('data_size')} samples{_render_size(evaluation)}, {m['n_test']} in "
-             f"the test split, K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
+             f"the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split, K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
              "`service.geometry.reconstruct` (the service's path); meshes measured on "
-             f"{m['n_geometry']} of the {m['n_test']} test samples.", "",
-             "## Table 1", "", _HEADER, _row(f"**{category} (ours)**", ours)]
+             f"{m['n_geometry']} of the {m['n_test']} samples of each split.", "",
+             "## Table 1", "", _HEADER, _row(f"**{category} (ours{_split_label(evaluation)})**", ours)]
+    for name, other in evaluation.others.items():
+        o = other.metrics
+        lines.append(_row(f"{category} (ours, {SPLIT_NAMES.get(name, name)} split)",
+                          (o.get("cae_mse"), None, 100 * o["accuracy"], 100 * o["precision"], 100 * o["recall"], None,
+                           o["kappa_mse"], None, o["dist3d"], o["iou"])))
     if category in PAPER_TABLE1:
         lines.append(_row(f"{category} (paper)", PAPER_TABLE1[category]))
     lines += [_row("mean of 8 (paper)", PAPER_TABLE1["mean"]), "",
@@ -622,6 +717,7 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               "- Times: wall clock of this run on CPU (paper: a Tesla M40 GPU) and "
               f"{cfg.get('cae_epochs')} / {cfg.get('classifier_epochs')} / {cfg.get('regressor_epochs')} epochs "
               "(paper: 100 / 1000 / 1000)" + _finetune_note(cfg, log, tr.get("setup", "final")) + ".", "",
+              *splits_section(evaluation),
               "## Reconstruction against the baselines", "",
               "| method | dist_3D mean | dist_3D median | IoU mean | IoU median |", "|---|---|---|---|---|"]
     shrunk = ", node shrink gains" if (man.get("shrink") or {}).get("node_gains") is not None else ""
@@ -638,8 +734,9 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
               *_shrink_section(man), *_blend_section(man), *calibration_section(man), "## Size options", "",
               *_size_section(man)]
     if compare:
-        lines += ["## Options compared", "", "Each bundle's own evaluation (its manifest), on the same test "
-                  "split when the notes below say nothing.", "", *compare_section(evaluation, compare)]
+        lines += ["## Options compared", "", "Each bundle on the same splits of the same data set (evaluated "
+                  "again where its own evaluation was made on others) when the notes below say nothing.", "",
+                  *compare_section(evaluation, compare)]
     lines += ["## Bundle files", "", "| file | size |", "|---|---|"]
     for name in sorted(man.get("files", {})):
         p = evaluation.bundle / name
@@ -648,17 +745,38 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     if curves:
         lines += ["", "## Training curves", "", f"![training curves]({curves.name})"]
     if figure:
+        drawn = _figure_evaluation(evaluation)
         lines += ["", "## Qualitative results (like the paper's Figure 3)", "",
-                  "Columns: (a) input image, (b) the selected node, (c) with the FFD, (d) the final blend, (e) the "
+                  f"Test samples of the {SPLIT_NAMES.get(drawn.split, drawn.split)} split. Columns: (a) input "
+                  "image, (b) the selected node, (c) with the FFD, (d) the final blend, (e) the "
                   "ground truth, rendered from the input's viewpoint. Blue rows: successes spread over the range of "
                   "dist_3D; red rows: failures (the worst misclassified samples, else the worst reconstructions).",
                   "", f"![qualitative results]({figure.name})"]
+        if drawn is not evaluation and (evaluation.bundle / "manifest.json").exists():
+            lines += ["", f"The same on the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split: "
+                      f"[{FIGURE_CLEAN}]({FIGURE_CLEAN})."]
     lines += ["", "## Setup", "", "| setting | value |", "|---|---|"]
     lines += [f"| {k} | {v} |" for k, v in cfg.items()]
     if sampler := tr.get("data_sampler"):
         lines.append(f"| data sampler | {sampler.get('kind')}, label margin {sampler.get('label_margin')} |")
     lines += [f"| software | {', '.join(f'{k} {v}' for k, v in man.get('software', {}).items())} |", ""]
     return "\n".join(lines)
+
+
+def _per_sample_csv(evaluation: Evaluation, path: Path) -> Path:
+    """The measured samples of one evaluation, one row each."""
+    s = evaluation.samples
+    columns = ["sample_id", "index", "predicted", *[f"{k}_{m}" for k in ("dist3d", "iou") for m in METHODS]]
+    rows = [",".join(columns)] + [",".join(str(s[c][j]) if c in ("sample_id", "index", "predicted")
+                                           else f"{s[c][j]:.6f}" for c in columns)
+                                  for j in range(len(s["sample_id"])) if s["measured"][j]]
+    path.write_text("\n".join(rows) + "\n")
+    return path
+
+
+def _figure_evaluation(evaluation: Evaluation) -> Evaluation:
+    """The evaluation the report's figure is drawn from: the photo-like split's where there is one."""
+    return evaluation.others.get("photo", evaluation)
 
 
 def write_report(evaluation: Evaluation, out: Path, *, figure_rows: int = 6,
@@ -668,15 +786,14 @@ def write_report(evaluation: Evaluation, out: Path, *, figure_rows: int = 6,
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     paths = {"metrics": write_json(out / "metrics.json", evaluation.metrics)}
-    s = evaluation.samples
-    columns = ["sample_id", "index", "predicted", *[f"{k}_{m}" for k in ("dist3d", "iou") for m in METHODS]]
-    rows = [",".join(columns)] + [",".join(str(s[c][j]) if c in ("sample_id", "index", "predicted")
-                                           else f"{s[c][j]:.6f}" for c in columns)
-                                  for j in range(len(s["sample_id"])) if s["measured"][j]]
-    paths["per_sample"] = out / "per_sample.csv"
-    paths["per_sample"].write_text("\n".join(rows) + "\n")
+    paths["per_sample"] = _per_sample_csv(evaluation, out / "per_sample.csv")
+    for name, other in evaluation.others.items():
+        paths[f"per_sample_{name}"] = _per_sample_csv(other, out / f"per_sample-{name}.csv")
     curves = plot_curves(_training(evaluation.bundle).get("log", {}), out / "curves.png")
-    figure = plot_figure(evaluation, out / "figure.png", figure_rows)
+    drawn = _figure_evaluation(evaluation)
+    figure = plot_figure(drawn, out / "figure.png", figure_rows)
+    if drawn is not evaluation and (clean := plot_figure(evaluation, out / FIGURE_CLEAN, figure_rows)):
+        paths["figure_clean"] = clean
     paths |= {k: v for k, v in (("curves", curves), ("figure", figure)) if v is not None}
     paths["report"] = out / "report.md"
     paths["report"].write_text(report_markdown(evaluation, curves, figure, compare))

@@ -303,7 +303,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     kappa, as the paper does). The node gains are fitted first, then the blend gain is picked with
     them, and the bundle evaluated the way it will be served.
     """
-    from training.evaluate import EvalSettings, evaluate_bundle
+    from training.evaluate import EvalSettings, evaluate_splits
 
     settings = settings or EvalSettings()
     if not quantized_heads or set(quantized_heads) - set(HEADS):
@@ -361,7 +361,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             finish({})
         calibration = calibrate_confidence(staging, data_dir, graph_path, settings.confidence_draws)
         finish({})
-        evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
+        evaluation = evaluate_splits(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
         if quantize or graph_float16:
             reference = evaluation.metrics
             if quantize:
@@ -369,7 +369,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
             if graph_float16:
                 graph_to_float16(graph_path, staging / "graph.npz")
             finish({})
-            evaluation = evaluate_bundle(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
+            evaluation = evaluate_splits(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
             changes = _relative_changes(reference, evaluation.metrics)
             options |= {"reference_metrics": reference, "relative_change": changes, "tolerance": TOLERANCE,
                         "within_tolerance": all(v <= TOLERANCE for v in changes.values())}

@@ -45,13 +45,15 @@ class BuildPreset:
     data_count: int
     geometry_limit: int | None  # test samples whose meshes are measured (None: all)
     confidence_samples: int = 400  # fresh draws of the softmax temperature's fit and check
+    photo: float = 0.0  # fraction of the data rendered photo-like (training.data.photo)
+    eval_count: int = 0  # test samples drawn again into the clean and photo evaluation splits
 
 
 BUILD_PRESETS: dict[str, BuildPreset] = {
     "fast": BuildPreset(models=6, vertices=600, iterations=5, samples=600, min_degree=2, max_degree=3,
-                        data_count=400, geometry_limit=40, confidence_samples=60),
+                        data_count=400, geometry_limit=40, confidence_samples=60, eval_count=40),
     "standard": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
-                            data_count=20000, geometry_limit=300),
+                            data_count=20000, geometry_limit=300, eval_count=2000),
     "paper": BuildPreset(models=None, vertices=2500, iterations=20, samples=3000, min_degree=3, max_degree=10,
                          data_count=5000, geometry_limit=None),
 }
@@ -92,7 +94,10 @@ def _summary_metrics(m: dict[str, Any]) -> str:
     return (f"accuracy {100 * m['accuracy']:.1f} %, precision {100 * m['precision']:.1f} %, recall "
             f"{100 * m['recall']:.1f} %, cae_mse {m['cae_mse']:.4f}, kappa_mse {m['kappa_mse']:.4f}, dist3d "
             f"{m['dist3d']:.4f} (template {b['template']['dist3d']:.4f}, +FFD {b['template_ffd']['dist3d']:.4f}), "
-            f"IoU {m['iou']:.3f} (template {b['template']['iou']:.3f}, +FFD {b['template_ffd']['iou']:.3f})")
+            f"IoU {m['iou']:.3f} (template {b['template']['iou']:.3f}, +FFD {b['template_ffd']['iou']:.3f})"
+            + (f" on the {m['split']} split" if m.get("splits") else "")
+            + "".join(f"; {name} split: accuracy {100 * o['accuracy']:.1f} %, dist3d {o['dist3d']:.4f}, "
+                      f"IoU {o['iou']:.3f}" for name, o in m.get("splits", {}).items()))
 
 
 def cmd_train(args: argparse.Namespace) -> int:
@@ -158,10 +163,10 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from training.evaluate import evaluate_bundle, write_report
+    from training.evaluate import evaluate_splits, write_report
 
     t0 = time.perf_counter()
-    evaluation = evaluate_bundle(args.bundle, args.data, gt_graph=args.graph,
+    evaluation = evaluate_splits(args.bundle, args.data, gt_graph=args.graph,
                                  settings=_eval_settings(args, _recorded_limit(args.bundle)),
                                  progress=not args.no_progress)
     m = evaluation.manifest
@@ -243,6 +248,8 @@ def cmd_build(args: argparse.Namespace) -> int:
     t0 = time.perf_counter()
     count = args.count or p.data_count
     settings = DataSettings(count=count, seed=args.seed, render_scale=args.render_scale or 1,
+                            photo=p.photo if args.photo is None else args.photo,
+                            eval_count=p.eval_count if args.eval_count is None else args.eval_count,
                             sampler=SamplerSettings(label_margin=args.label_margin))
     manifest = write_dataset(graph, out / "data", settings, workers=args.workers)
     print(f"data: {manifest['count']} samples ({manifest['split']['train']} train, {manifest['split']['test']} test) "
@@ -383,6 +390,12 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     b.add_argument("--render-scale", type=int, default=None,
                    help="render the data at this multiple of the paper's 256 x 192 (default 1)")
     b.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)
+    b.add_argument("--photo", type=float, default=None, metavar="F",
+                   help="fraction of the data rendered photo-like and cut out by the service's GrabCut "
+                        "(default: the preset's)")
+    b.add_argument("--eval-count", type=int, default=None, metavar="N",
+                   help="test samples drawn again into the clean and photo-like evaluation splits (0: none; "
+                        "default: the preset's, 2000 for standard, 40 for fast)")
     b.add_argument("--skip-bad", action="store_true", help="skip unusable mesh files with a warning")
     b.add_argument("--restart", action="store_true", help="discard the training checkpoint in OUT/run")
     _training_options(b)

@@ -82,3 +82,40 @@ def test_figure_rows_include_failures():
 def test_missing_data_is_named(tmp_path):
     with pytest.raises(EvaluationError, match="no data set"):
         evaluate_bundle(S.tiny_bundle(), tmp_path, progress=False)
+
+
+@pytest.fixture(scope="module")
+def with_splits(tmp_path_factory):
+    """The tiny bundle on a copy of its data set that gained the clean and photo-like splits."""
+    import shutil
+
+    from training.data.write import DataSettings, write_dataset
+    from training.evaluate import evaluate_splits
+
+    data = tmp_path_factory.mktemp("splits") / "data"
+    shutil.copytree(S.tiny_data(), data)
+    write_dataset(S.tiny_graph(), data, DataSettings(count=S.N_SAMPLES, seed=0, shard_size=20, eval_count=6),
+                  workers=1)
+    return evaluate_splits(S.tiny_bundle(), data, settings=EvalSettings(n_points=1000), progress=False)
+
+
+def test_a_set_with_evaluation_splits_is_evaluated_on_both(with_splits, evaluation):
+    m = with_splits.metrics
+    assert m["split"] == "clean" and set(m["splits"]) == {"photo"} and m["n_test"] == m["splits"]["photo"]["n_test"] == 6
+    photo = with_splits.others["photo"]
+    assert photo.split == "photo" and set(photo.test.background) <= {3, 4}
+    # the clean split is the first test samples again: their predictions are the test split's
+    np.testing.assert_array_equal(with_splits.samples["predicted"], evaluation.samples["predicted"][:6])
+    assert m["splits"]["photo"]["accuracy"] == pytest.approx(np.mean(photo.samples["predicted"] == photo.test.index))
+
+
+def test_the_report_shows_both_splits_and_draws_the_photo_like_one(with_splits, tmp_path):
+    paths = write_report(with_splits, tmp_path, figure_rows=2, compare=[S.tiny_bundle()])
+    text = paths["report"].read_text()
+    assert "## The test splits" in text and "| photo-like |" in text and "car (ours, photo-like split)" in text
+    assert "Test samples of the photo-like split" in text and paths["figure_clean"].is_file()
+    assert len(paths["per_sample_photo"].read_text().splitlines()) == 7
+    # the compared bundle was evaluated on the same two splits (its own evaluation was on the test split)
+    rows = [line for line in text.splitlines() if line.startswith("| 0.0.1-test | fast")]
+    assert len(rows) == 4 and sum("| photo-like |" in r for r in rows) == 2
+    assert "not strictly comparable" not in text

@@ -14,10 +14,16 @@ split {train, test}, shards [{file, count, sha256}].
 ``sample_id``   (n,) int64              0..count-1
 ``split``       (n,) uint8              0 train (70 %), 1 test (30 %), fixed by the seed
 ``background``  (n,) uint8              0 on white; 1 on clutter cut out by GrabCut; 2 on clutter
-                                        GrabCut lost, cut out by the renderer's mask
+                                        GrabCut lost, cut out by the renderer's mask; 3 photo-like,
+                                        cut out by GrabCut; 4 photo-like, GrabCut lost
 ==============  ======================  ===========================================================
 
 A sample's ground-truth mesh is ``reconstruct(load_graph(graph.npz), index, kappa).final``.
+
+Evaluation splits (``EVAL_SPLITS``; manifest ``eval``: count, splits {name: {kind, shards}}):
+``DIR/eval-<split>-NNNNN.npz``, the same fields, every sample a test sample drawn again with the
+same shape and viewpoint: ``clean`` on white as the paper's test images, ``photo`` photo-like.
+``load_dataset(DIR, split)`` loads one.
 """
 from __future__ import annotations
 
@@ -32,10 +38,17 @@ from service.errors import Image2MeshError
 FORMAT_VERSION = 1
 MANIFEST = "manifest.json"
 FIELDS = ("images", "index", "kappa", "view", "sample_id", "split", "background")
+EVAL_SPLITS = ("clean", "photo")
 
 
-def shard_name(shard: int) -> str:
-    return f"shard-{shard:05d}.npz"
+def shard_name(shard: int, split: str | None = None) -> str:
+    """The file of shard ``shard`` of the set (``split`` None) or of an evaluation split."""
+    return f"shard-{shard:05d}.npz" if split is None else f"eval-{split}-{shard:05d}.npz"
+
+
+def eval_splits(manifest: dict) -> tuple[str, ...]:
+    """The evaluation splits a data set's manifest holds (none for sets written without them)."""
+    return tuple(name for name in EVAL_SPLITS if name in ((manifest.get("eval") or {}).get("splits") or {}))
 
 
 @dataclass(frozen=True)
@@ -62,8 +75,9 @@ class Dataset:
         return self.subset(self.split == 1)
 
 
-def load_dataset(folder: Path) -> Dataset:
-    """All shards of a complete set, concatenated in sample order; Image2MeshError if incomplete."""
+def load_dataset(folder: Path, split: str | None = None) -> Dataset:
+    """All shards of a complete set (or of its evaluation split ``split``), concatenated in sample
+    order; Image2MeshError if incomplete or when the set has no such split."""
     folder = Path(folder)
     mpath = folder / MANIFEST
     if not mpath.is_file():
@@ -71,8 +85,15 @@ def load_dataset(folder: Path) -> Dataset:
     manifest = json.loads(mpath.read_text())
     if manifest.get("format_version") != FORMAT_VERSION:
         raise Image2MeshError(f"{mpath}: format_version {manifest.get('format_version')}, want {FORMAT_VERSION}")
+    shards = manifest["shards"]
+    if split is not None:
+        if split not in eval_splits(manifest):
+            have = ", ".join(eval_splits(manifest)) or "none"
+            raise Image2MeshError(f"{folder}: no evaluation split {split!r} (it has: {have}); write the set again "
+                                  "with an evaluation count (image2mesh data --eval-count N)")
+        shards = manifest["eval"]["splits"][split]["shards"]
     parts: dict[str, list[np.ndarray]] = {f: [] for f in FIELDS}
-    for shard in manifest["shards"]:
+    for shard in shards:
         with np.load(folder / shard["file"], allow_pickle=False) as z:
             for f in FIELDS:
                 # sets written before the background option have no such array: all on white

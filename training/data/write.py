@@ -20,6 +20,13 @@ at random) and goes the way a photo goes through the service: the decoder's grey
 service's GrabCut in colour, the shared preprocessing. With ``photo == 0`` no draw is made for
 it, so today's data sets come out byte for byte as before.
 
+With ``eval_count > 0``, the first ``eval_count`` test samples (in sample order) are rendered
+again as two evaluation splits of the same shapes and viewpoints (``EVAL_SPLITS``): ``clean``,
+the paper's kind of test image (grey Lambert on white, whatever ``photo`` and ``backgrounds``
+say), and ``photo``, every one photo-like; ``image2mesh evaluate`` reports Table 1 on both. They
+are written after the main shards (``eval-<split>-NNNNN.npz``) and do not change the set's
+identity, so an existing set gains them by running the writer again with ``eval_count``.
+
 Shards of ``shard_size`` samples are written by worker processes, each to a temporary file then
 renamed; the manifest comes last. Rerunning with the same graph, seed and count keeps the shards
 already complete (checked by their sha256) and writes only the missing ones, so an interrupted
@@ -33,7 +40,7 @@ import os
 import tempfile
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field, fields
+from dataclasses import asdict, dataclass, field, fields, replace
 from pathlib import Path
 
 import numpy as np
@@ -47,7 +54,7 @@ from service.imaging.preprocess import SIZE, preprocess
 from service.registry.digest import sha256_file
 
 from . import sampler
-from .dataset import FORMAT_VERSION, MANIFEST, shard_name
+from .dataset import EVAL_SPLITS, FORMAT_VERSION, MANIFEST, shard_name
 from .photo import render_photo
 from .render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
@@ -63,6 +70,10 @@ DISTANCE = (1.9, 2.6)
 FOV = 30.0
 TEST_FRACTION = 0.3
 MIN_CUTOUT_IOU = 0.5  # a GrabCut mask this far from the object's counts as lost
+
+
+EVAL_KINDS = {"clean": "grey Lambert headlight on white, the paper's test images",
+              "photo": "photo-like (training.data.photo), cut out by the service's GrabCut in colour"}
 
 
 class DatasetError(Image2MeshError):
@@ -83,10 +94,14 @@ class DataSettings:
     #: front covers about 90 x 70 of the paper's pixels, which ``preprocess`` blows up to 220:
     #: blocky inputs, unlike a photo, which it shrinks. Beyond the paper when above 1.
     render_scale: int = 1
+    #: test samples rendered again into the ``clean`` and ``photo`` evaluation splits (0: none)
+    eval_count: int = 0
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.photo <= 1.0 or not 0.0 <= self.backgrounds <= 1.0:
             raise DatasetError(f"photo and backgrounds are fractions in [0, 1], got {self.photo}, {self.backgrounds}")
+        if int(self.eval_count) != self.eval_count or self.eval_count < 0:
+            raise DatasetError(f"eval_count must be a whole number >= 0, got {self.eval_count}")
         if int(self.render_scale) != self.render_scale or self.render_scale < 1:
             raise DatasetError(f"render_scale must be a whole number >= 1, got {self.render_scale}")
 
@@ -143,13 +158,14 @@ def test_split(count: int, seed: int) -> np.ndarray:
 
 
 def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settings: DataSettings,
-                  sample_id: int, distances: sampler.NodeDistances | None = None,
+                  sample_id: int, distances: sampler.NodeDistances | None = None, *, as_served: bool = False,
                   ) -> tuple[int, np.ndarray, np.ndarray, View, int]:
     """(c, kappa (96 + K,), image (220, 220) uint8, view, background) of one sample; background:
     0 on white, 1 on clutter cut out by GrabCut, 2 on clutter that GrabCut lost (cut out by the
     renderer's mask instead), 3 photo-like and cut out by GrabCut in colour, 4 photo-like and lost
-    by GrabCut (cut out by the visible mask). ``distances``: the graph's ``sampler.NodeDistances``, which
-    nearest-node labels need (built from ``settings`` when None)."""
+    by GrabCut (cut out by the visible mask, or with ``as_served`` as GrabCut cut it: what the
+    service would see, for the photo-like evaluation split). ``distances``: the graph's
+    ``sampler.NodeDistances``, which nearest-node labels need (built from ``settings`` when None)."""
     rng = sampler.sample_rng(settings.seed, sample_id)
     if distances is None and settings.sampler.nearest_labels:
         distances = node_distances(graph, settings)
@@ -159,7 +175,7 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     width, height = settings.render_size
     renderer = MeshRenderer(mesh, width=width, height=height)
     if settings.photo > 0 and rng.random() < settings.photo:
-        return (node, kappa, *photo_input(renderer, view, rng))
+        return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served))
     image, mask = renderer.render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
@@ -172,6 +188,19 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     return node, kappa, preprocess(cut.image, cut.mask), view, 1
 
 
+def split_settings(settings: DataSettings, split: str) -> DataSettings:
+    """The settings that render evaluation split ``split`` (``EVAL_SPLITS``) of a set written with
+    ``settings``: the same shapes and viewpoints, drawn clean or photo-like."""
+    if split not in EVAL_SPLITS:
+        raise DatasetError(f"unknown evaluation split {split!r}; known: {', '.join(EVAL_SPLITS)}")
+    return replace(settings, photo=1.0 if split == "photo" else 0.0, backgrounds=0.0)
+
+
+def eval_ids(settings: DataSettings) -> np.ndarray:
+    """The sample ids of the evaluation splits: the first ``eval_count`` test samples."""
+    return np.flatnonzero(test_split(settings.count, settings.seed) == 1)[: settings.eval_count].astype(np.int64)
+
+
 def draw_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) -> list[tuple]:
     """``render_sample`` of each of ``ids``, drawn like a data set written with ``settings`` on
     ``graph`` (its displacement prior and node distances made once); the export-time calibrations'
@@ -181,19 +210,24 @@ def draw_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) 
     return [render_sample(graph, prior, settings, int(i), distances) for i in ids]
 
 
-def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator) -> tuple[np.ndarray, View, int]:
+def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator, *,
+                as_served: bool = False) -> tuple[np.ndarray, View, int]:
     """(network image (220, 220) uint8, view, background code 3 or 4) of a photo-like render,
     treated as the service treats a photo: grey as decoding makes it, the service's GrabCut in
-    colour, the shared preprocessing."""
+    colour, the shared preprocessing. A cut-out GrabCut lost (code 4) is replaced by the visible
+    mask (a training image of clutter teaches nothing), unless ``as_served``."""
     from PIL import Image
 
     rgb, visible = render_photo(renderer.mesh, view, rng, width=renderer.width, height=renderer.height,
                                 renderer=renderer)
     gray = np.asarray(Image.fromarray(rgb).convert("L"))
     cut = remove_background(gray, "grabcut", colour=rgb)
+    lost = cut.mask is None or (cut.mask & visible).sum() < MIN_CUTOUT_IOU * (cut.mask | visible).sum()
+    if as_served:
+        return preprocess(cut.image, cut.mask), view, 4 if lost else 3
     if not visible.any():
         return preprocess(gray), view, 4
-    if cut.mask is None or (cut.mask & visible).sum() < MIN_CUTOUT_IOU * (cut.mask | visible).sum():
+    if lost:
         return preprocess(gray, visible), view, 4
     return preprocess(cut.image, cut.mask), view, 3
 
@@ -202,10 +236,19 @@ def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator) ->
 _STATE: dict = {}
 
 
-def _write_shard(shard: int) -> dict:
+def _shard_ids(settings: DataSettings, part: str, shard: int) -> np.ndarray:
+    """The sample ids of shard ``shard`` of ``part``: "main" (the set) or an evaluation split."""
+    ids = np.arange(settings.count) if part == "main" else eval_ids(settings)
+    return ids[shard * settings.shard_size:(shard + 1) * settings.shard_size]
+
+
+def _write_shard(job: tuple[str, int]) -> dict:
+    part, shard = job
     graph, prior, settings, out, split, distances = (
         _STATE[k] for k in ("graph", "prior", "settings", "out", "split", "distances"))
-    ids = np.arange(shard * settings.shard_size, min((shard + 1) * settings.shard_size, settings.count))
+    ids = _shard_ids(settings, part, shard)
+    if part != "main":
+        settings = split_settings(settings, part)
     n, K = len(ids), graph.n_nodes
     images = np.empty((n, SIZE, SIZE), np.uint8)
     index = np.empty(n, np.int64)
@@ -214,9 +257,10 @@ def _write_shard(shard: int) -> dict:
     background = np.zeros(n, np.uint8)
     with threadpool_limits(1):
         for j, sid in enumerate(ids):
-            index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid), distances)
+            index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid), distances,
+                                                                            as_served=part == "photo")
             views[j] = (v.azimuth, v.elevation, v.distance, v.fov)
-    path = out / shard_name(shard)
+    path = out / shard_name(shard, None if part == "main" else part)
     fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=out)
     try:
         with os.fdopen(fd, "wb") as f:
@@ -226,7 +270,18 @@ def _write_shard(shard: int) -> dict:
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
-    return {"file": path.name, "count": int(n), "sha256": sha256_file(path)}
+    return {"part": part, "shard": shard, "file": path.name, "count": int(n), "sha256": sha256_file(path)}
+
+
+def _complete(path: Path, count: int) -> bool:
+    """Whether ``path`` is a readable shard of ``count`` samples (a damaged one is written again)."""
+    if not path.exists():
+        return False
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            return len(z["sample_id"]) == count
+    except Exception:
+        return False
 
 
 def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> dict:
@@ -259,23 +314,19 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
     tmp = progress_file.with_suffix(".tmp")
     tmp.write_text(json.dumps(identity))
     tmp.replace(progress_file)
-    n_shards = -(-settings.count // settings.shard_size)
     split = test_split(settings.count, settings.seed)
-    done: dict[int, dict] = {}
-    for s in range(n_shards):  # resume: keep complete shards of this very set
-        p = out / shard_name(s)
-        if p.exists():
-            try:
-                with np.load(p, allow_pickle=False) as z:
-                    ok = len(z["sample_id"]) == min(settings.shard_size, settings.count - s * settings.shard_size)
-            except Exception:  # a damaged shard is simply written again
-                ok = False
-            if ok:
-                n = int(min(settings.shard_size, settings.count - s * settings.shard_size))
-                done[s] = {"file": p.name, "count": n, "sha256": sha256_file(p)}
+    jobs = {part: -(-n // settings.shard_size)
+            for part, n in (("main", settings.count), *((p, len(eval_ids(settings))) for p in EVAL_SPLITS))}
+    done: dict[tuple[str, int], dict] = {}
+    for part, n_shards in jobs.items():  # resume: keep complete shards of this very set
+        for s in range(n_shards):
+            p = out / shard_name(s, None if part == "main" else part)
+            n = len(_shard_ids(settings, part, s))
+            if _complete(p, n):
+                done[part, s] = {"file": p.name, "count": n, "sha256": sha256_file(p)}
                 if progress:
-                    progress(done[s]["count"])
-    todo = [s for s in range(n_shards) if s not in done]
+                    progress(n)
+    todo = [(part, s) for part, n_shards in jobs.items() for s in range(n_shards) if (part, s) not in done]
     prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
     _STATE.update(graph=graph, prior=prior, settings=settings, out=out, split=split,
                   distances=node_distances(graph, settings))
@@ -289,7 +340,7 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
             results = pool.imap_unordered(_write_shard, todo)
         try:
             for info in results:
-                done[int(info["file"].split("-")[1].split(".")[0])] = info
+                done[info.pop("part"), info.pop("shard")] = info
                 if progress:
                     progress(info["count"])
         finally:
@@ -307,10 +358,14 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
                    "distance": list(DISTANCE), "fov": FOV},
         "split": {"train": int((split == 0).sum()), "test": int((split == 1).sum()), "rule": "seeded permutation",
                   "test_fraction": TEST_FRACTION},
-        "shards": [done[s] for s in range(n_shards)],
+        "shards": [done["main", s] for s in range(jobs["main"])],
         "settings": asdict(settings),
         "seconds": round(time.perf_counter() - t0, 2),
     }
+    if settings.eval_count:
+        manifest["eval"] = {"count": len(eval_ids(settings)), "ids": "the first test samples in sample order",
+                            "splits": {p: {"kind": EVAL_KINDS[p], "shards": [done[p, s] for s in range(jobs[p])]}
+                                       for p in EVAL_SPLITS}}
     tmp = (out / MANIFEST).with_suffix(".tmp")
     tmp.write_text(json.dumps(manifest, indent=2) + "\n")
     tmp.replace(out / MANIFEST)

@@ -1,11 +1,13 @@
 import io
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
 import trimesh
 from PIL import Image
 
+from service.errors import Image2MeshError
 from service.geometry.graph import load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
@@ -188,3 +190,37 @@ def test_data_command_takes_a_label_margin(graph_path, tmp_path, capsys):
         assert "--label-margin" in capsys.readouterr().err
     with pytest.raises(ValueError, match="label_margin"):
         sampler.SamplerSettings(label_margin=0.0)
+
+
+def test_evaluation_splits_draw_the_test_shapes_again_clean_and_photo_like(dataset_dir, graph_path, tmp_path):
+    import shutil
+
+    shutil.copytree(dataset_dir, tmp_path / "set")
+    mixed = replace(SMALL, photo=0.5)
+    with pytest.raises(Image2MeshError, match="no evaluation split 'photo'"):
+        load_dataset(tmp_path / "set", "photo")
+    # an existing set gains the splits by running again; its own shards are kept as they are
+    write_dataset(graph_path, tmp_path / "set", replace(SMALL, eval_count=4), workers=1)
+    main = load_dataset(tmp_path / "set")
+    np.testing.assert_array_equal(main.images, load_dataset(dataset_dir).images)
+    clean, photo = load_dataset(tmp_path / "set", "clean"), load_dataset(tmp_path / "set", "photo")
+    test = main.test()
+    assert len(clean) == len(photo) == 4 and (clean.split == 1).all()
+    np.testing.assert_array_equal(clean.sample_id, test.sample_id[:4])
+    for field_name in ("index", "kappa", "view"):  # the same shapes and viewpoints...
+        np.testing.assert_array_equal(getattr(clean, field_name), getattr(test, field_name)[:4])
+        np.testing.assert_array_equal(getattr(photo, field_name), getattr(clean, field_name))
+    np.testing.assert_array_equal(clean.images, test.images[:4])  # ...the clean ones are the test images
+    assert clean.background.sum() == 0 and set(photo.background) <= {3, 4}
+    assert not np.array_equal(photo.images, clean.images)
+    # a photo-like set's clean split is still on white, and its photo split what its own photo samples are
+    write_dataset(graph_path, tmp_path / "mixed", replace(mixed, eval_count=3), workers=1)
+    m = load_dataset(tmp_path / "mixed")
+    mc, mp_ = load_dataset(tmp_path / "mixed", "clean"), load_dataset(tmp_path / "mixed", "photo")
+    assert mc.background.sum() == 0
+    np.testing.assert_array_equal(mc.images, clean.images[:3])
+    rows = np.searchsorted(m.sample_id, mp_.sample_id)
+    cut = (m.background[rows] == 3) & (mp_.background == 3)  # lost cut-outs: the photo split keeps GrabCut's
+    np.testing.assert_array_equal(mp_.images[cut], m.images[rows][cut])
+    manifest = json.loads((tmp_path / "mixed" / "manifest.json").read_text())
+    assert manifest["eval"]["count"] == 3 and set(manifest["eval"]["splits"]) == {"clean", "photo"}
