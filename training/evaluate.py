@@ -695,7 +695,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     lines = [f"# Image2Mesh evaluation: {category}, bundle {version}", "",
              f"Bundle `{evaluation.bundle}`; preset `{tr.get('preset')}`, seed {tr.get('seed')}; data set "
              f"`{evaluation.data_dir}`: {tr.get('data_size')} samples{_render_size(evaluation)}, {m['n_test']} in "
-             f"the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split, K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
+             f"the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split, "
+             f"K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
              "`service.geometry.reconstruct` (the service's path); meshes measured on "
              f"{m['n_geometry']} of the {m['n_test']} samples of each split.", "",
              "## Table 1", "", _HEADER, _row(f"**{category} (ours{_split_label(evaluation)})**", ours)]

@@ -101,7 +101,8 @@ def with_splits(tmp_path_factory):
 
 def test_a_set_with_evaluation_splits_is_evaluated_on_both(with_splits, evaluation):
     m = with_splits.metrics
-    assert m["split"] == "clean" and set(m["splits"]) == {"photo"} and m["n_test"] == m["splits"]["photo"]["n_test"] == 6
+    assert m["split"] == "clean" and set(m["splits"]) == {"photo"}
+    assert m["n_test"] == m["splits"]["photo"]["n_test"] == 6
     photo = with_splits.others["photo"]
     assert photo.split == "photo" and set(photo.test.background) <= {3, 4}
     # the clean split is the first test samples again: their predictions are the test split's

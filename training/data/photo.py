@@ -12,8 +12,10 @@ sample's own generator, on the same embree ray caster as ``training.data.render`
   Blinn-Phong specular highlights, and a hard shadow of the first light (one more ray a pixel);
 - camera: a roll of a few degrees, field of view 20-50 degrees at the distance that frames the
   object alike, and now and then a shift that truncates the object at the frame edge;
-- scene: a random background (gradient, smooth noise, "dead leaves" discs, stripes) and now and
-  then an occluder in front of part of the object;
+- scene: a random background (gradient, smooth noise, "dead leaves" discs, stripes), often a
+  floor under the object (a textured plane at its lowest point, fading into the background
+  towards the horizon) that takes the object's soft shadow of the first light and a soft contact
+  shadow beneath it, and now and then an occluder in front of part of the object;
 - sensor: gamma and contrast jitter, blur, noise, and a JPEG round trip.
 
 It returns the RGB picture and the object's visible mask (the truth the tests and a mask-aware
@@ -44,6 +46,8 @@ class PhotoSettings:
     specular: tuple[float, float] = (0.0, 0.6)
     shininess: tuple[float, float] = (8.0, 64.0)
     shadow: float = 0.7  # probability of the first light's hard shadow
+    floor: float = 0.6  # probability of a floor plane under the object, with its shadows
+    floor_shadow: tuple[float, float] = (0.3, 0.8)  # how dark the object's shadows on the floor are
     roll: float = 6.0  # degrees, either way
     fov: tuple[float, float] = (20.0, 50.0)
     truncate: float = 0.1  # probability of a shift that cuts the object at the frame edge
@@ -155,13 +159,16 @@ def render_photo(mesh: trimesh.Trimesh, view: View, rng: np.random.Generator, *,
     normals = renderer._normals[tri]
     view_dir = -directions[pixel_rays]
     normals = np.where((np.sum(normals * view_dir, axis=1) < 0)[:, None], -normals, normals)
-    shade = np.full((len(tri), 1), _uniform(rng, s.ambient))
+    ambient = _uniform(rng, s.ambient)
+    shade = np.full((len(tri), 1), ambient)
     spec = np.zeros((len(tri), 1))
     ks, shininess = _uniform(rng, s.specular), _uniform(rng, s.shininess)
+    lights = []
     for k in range(int(rng.integers(s.lights[0], s.lights[1] + 1))):
         light = rng.normal(size=3) + [0.0, 1.0, 0.0] + 0.5 * view_dir.mean(axis=0)  # mostly from above
         light /= np.linalg.norm(light)
         power = rng.uniform(0.4, 1.0)
+        lights.append((light, power))
         lit = np.clip(normals @ light, 0, None)[:, None]
         if k == 0 and rng.random() < s.shadow:
             origins = points + 1e-4 * normals
@@ -175,21 +182,68 @@ def render_photo(mesh: trimesh.Trimesh, view: View, rng: np.random.Generator, *,
     layer[pixel_rays] = 255.0 * (albedo * shade + spec)
     layer = layer.reshape(height, width, 3)
     mask = hit.reshape(height, width)
+    cover = mask.copy()  # the object and the floor: what the background shows behind
+    if rng.random() < s.floor:
+        floor_rgb, on_floor = _floor(renderer, eye, directions, hit, lights, ambient, rng, s)
+        layer = np.where(on_floor[..., None], floor_rgb, layer)
+        cover |= on_floor
     if rng.random() < s.truncate:
-        layer, mask = _shift(layer, mask, rng)
-    img = np.where(mask[..., None], layer, background(rng, height, width))
+        layer, mask, cover = _shift([layer, mask, cover], rng)
+    img = np.where(cover[..., None], layer, background(rng, height, width))
     if rng.random() < s.occlude:
         img, mask = _occlude(img, mask, rng)
     return _sensor(img, rng, s), mask
 
 
-def _shift(layer: np.ndarray, mask: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-    """The object's layer and mask moved by up to 30 % of the frame; what leaves it is cut off."""
-    h, w = mask.shape
+def _floor(renderer: MeshRenderer, eye: np.ndarray, directions: np.ndarray, hit: np.ndarray, lights: list,
+           ambient: float, rng: np.random.Generator, s: PhotoSettings) -> tuple[np.ndarray, np.ndarray]:
+    """(rgb (h, w, 3) float64, floor pixels (h, w) bool) of a textured floor plane at the object's
+    lowest point: lit by the lights, darkened by the object's soft shadow of the first light and by
+    a soft contact shadow beneath it (the object seen from straight above), fading into the
+    background colour towards the horizon."""
+    h, w = renderer.height, renderer.width
+    y0 = float(renderer.mesh.vertices[:, 1].min())
+    dy = directions[:, 1]
+    t = np.where(dy < -1e-6, (y0 - eye[1]) / np.where(dy < -1e-6, dy, -1.0), np.inf)
+    plane = (t > 0) & np.isfinite(t)  # rays that meet the floor, behind the object or not
+    on = plane & ~hit
+    every = eye + t[plane, None] * directions[plane]
+    points = every[on[plane]]
+    albedo = _colours(rng, 1)[0] * (1 - _uniform(rng, (0.0, 0.5)) * texture(points, rng))[:, None]
+    shade = np.full(len(points), ambient)
+    darkness = _uniform(rng, s.floor_shadow)
+    origins = every + [0.0, 1e-4, 0.0]
+    ray = renderer._ray
+
+    def blurred(direction: np.ndarray, sigma: float) -> np.ndarray:
+        """How much of the floor around each visible floor pixel the object hides from ``direction``."""
+        blocked = np.zeros(h * w)
+        blocked[plane] = ray.intersects_any(origins, np.broadcast_to(direction, origins.shape))
+        return cv2.GaussianBlur(blocked.reshape(h, w), (0, 0), sigma).ravel()[on]
+
+    for k, (light, power) in enumerate(lights):
+        lit = np.full(len(points), max(float(light[1]), 0.0))
+        if k == 0 and light[1] > 0.05:  # the first light casts the object's shadow, softened
+            lit *= 1 - darkness * blurred(light, rng.uniform(0.5, 3.0))
+        shade += power * lit
+    # contact shadow: the object's footprint (seen from straight above), blurred
+    shade *= 1 - 0.8 * darkness * np.clip(1.5 * blurred(np.array([0.0, 1.0, 0.0]), 4.0), 0, 1)
+    rgb = np.zeros((h * w, 3))
+    rgb[on] = 255.0 * albedo * shade[:, None]
+    # fog towards the horizon, so the plane ends in the background rather than at a hard line
+    fade = np.zeros(h * w)
+    fade[on] = np.clip((t[on] - 3.0) / rng.uniform(3.0, 12.0), 0, 1)
+    fog = 255.0 * _colours(rng, 1)[0]
+    rgb = rgb * (1 - fade[:, None]) + fog * fade[:, None]
+    return rgb.reshape(h, w, 3), on.reshape(h, w)
+
+
+def _shift(layers: list[np.ndarray], rng: np.random.Generator) -> list[np.ndarray]:
+    """The layers (the object's picture and masks) moved by up to 30 % of the frame; what leaves it
+    is cut off, and what wraps round is neither object nor floor."""
+    h, w = layers[0].shape[:2]
     dy, dx = int(rng.uniform(-0.3, 0.3) * h), int(rng.uniform(-0.3, 0.3) * w)
-    moved = np.roll(layer, (dy, dx), axis=(0, 1))
-    moved_mask = np.roll(mask, (dy, dx), axis=(0, 1))
-    edge = np.zeros_like(mask)  # what wrapped round is not object
+    edge = np.zeros((h, w), bool)
     if dy > 0:
         edge[:dy] = True
     elif dy < 0:
@@ -198,8 +252,10 @@ def _shift(layer: np.ndarray, mask: np.ndarray, rng: np.random.Generator) -> tup
         edge[:, :dx] = True
     elif dx < 0:
         edge[:, dx:] = True
-    moved_mask[edge] = False
-    return moved, moved_mask
+    moved = [np.roll(a, (dy, dx), axis=(0, 1)) for a in layers]
+    for a in moved[1:]:
+        a[edge] = False
+    return moved
 
 
 def _occlude(img: np.ndarray, mask: np.ndarray, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:

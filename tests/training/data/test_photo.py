@@ -2,6 +2,7 @@
 vary, and the writer sends them through the service's cut-out and preprocessing."""
 from dataclasses import replace
 
+import cv2
 import numpy as np
 import pytest
 import trimesh
@@ -13,7 +14,7 @@ from training.data.write import DataSettings, write_dataset
 
 VIEW = View(azimuth=35.0, elevation=20.0)
 QUIET = PhotoSettings(roll=0.0, fov=(30.0, 30.0), truncate=0.0, occlude=0.0, blur=(0.0, 0.0), noise=(0.0, 0.0),
-                      jpeg=(95, 95))
+                      jpeg=(95, 95), floor=0.0)
 
 
 @pytest.fixture(scope="module")
@@ -42,6 +43,23 @@ def test_backgrounds_and_objects_are_in_colour_and_not_white(mesh):
     spread = [rgb[mask].astype(int).std(axis=0).mean() for rgb, mask in
               (render_photo(mesh, VIEW, np.random.default_rng(s), width=128, height=96) for s in range(8))]
     assert np.median(spread) > 3  # shading, texture and highlights vary over the object
+
+
+def test_a_floor_lies_under_the_object_and_takes_its_shadows():
+    box = trimesh.creation.box((0.8, 0.3, 0.5))
+    view = View(azimuth=30.0, elevation=25.0)
+    _, clean = MeshRenderer(box, width=128, height=96).render(view, return_mask=True)
+    lit = replace(QUIET, floor=1.0, shadow=0.0, floor_shadow=(0.8, 0.8), lights=(1, 1), gamma=(1.0, 1.0),
+                  contrast=(1.0, 1.0))
+    rgb, mask = render_photo(box, view, np.random.default_rng(7), width=128, height=96, settings=lit)
+    np.testing.assert_array_equal(mask, clean)  # the floor is scene, not object
+    bare, _ = render_photo(box, view, np.random.default_rng(7), width=128, height=96,
+                           settings=replace(lit, floor_shadow=(0.0, 0.0)))
+    ring = cv2.dilate(mask.astype(np.uint8), np.ones((5, 5), np.uint8)).astype(bool) & ~mask
+    ring[: int(np.flatnonzero(mask.any(axis=1)).mean())] = False  # the floor round the object's lower half
+    darker = rgb.astype(int).sum(axis=2) < 0.9 * bare.astype(int).sum(axis=2)
+    assert ring.sum() > 20 and darker[ring].mean() > 0.5  # the contact shadow darkens the floor by the object
+    assert not darker[:10].any()  # the top of the frame is background, above the horizon
 
 
 def test_colour_regions_are_mirror_symmetric(mesh):

@@ -1,0 +1,266 @@
+"""How close the built-in shape families come to real objects, and how the bundles do on pictures of them.
+
+A yardstick, not training data: a folder of real CAD meshes in the layout of the project's reference
+set (``<category>/<file>`` and a ``SOURCES.md`` whose table gives each file's ``up`` and ``front``
+axes) is read from where it lies and never copied. Per category, for each real mesh (ingested as
+the graph builder ingests: cleaned, canonical frame, 2,500 vertices):
+
+- coverage: the graph builder's own symmetric-FFD fit (``training.graph.fit``, the standard
+  preset's settings) of every node of the bundle's graph onto the real mesh; the two-sided surface
+  distance before and after the fit of the nearest node. For scale, ``family`` is the same figure
+  of the family's own members: each node's nearest other node in the graph's fit errors;
+- reconstruction: the bundle on ``--views`` renders of the real mesh from the category's viewpoint
+  range, clean (grey Lambert on white, the paper's test images) and photo-like
+  (``training.data.photo``, cut out by the service's GrabCut in colour, as served), through
+  onnxruntime and ``service.geometry.reconstruct`` as ``image2mesh evaluate`` does; dist_3D and
+  IoU against the real mesh (DESIGN section 6).
+
+With the training extras installed (``make venv``)::
+
+    python benchmarks/realcad.py REALCAD --out COVERAGE.md [--models models] [--compare OLD_MODELS]
+        [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
+
+``--models`` and ``--compare`` are bundle roots (``<root>/<category>/<version>``); the newest bundle
+of each category is used; coverage is measured on ``--models``' graphs. The markdown goes to
+``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import multiprocessing as mp
+import re
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from service.geometry.graph import load_graph  # noqa: E402
+from service.geometry.reconstruct import reconstruct  # noqa: E402
+from service.imaging.preprocess import preprocess  # noqa: E402
+from service.registry.bundle import newest_shipped  # noqa: E402
+from training import metrics as M  # noqa: E402
+from training.graph import fit  # noqa: E402
+
+CATEGORIES = ("aeroplane", "bicycle", "bus", "car", "chair", "diningtable", "motorbike", "sofa")
+FIT = fit.FitSettings(iterations=20, n_source_samples=3000, n_target_samples=3000, n_eval=3000)
+N_POINTS = 10_000
+
+
+@dataclass(frozen=True)
+class RealMesh:
+    category: str
+    path: Path
+    up: str
+    front: str
+
+
+def _axis(text: str) -> str | None:
+    """'+Z' -> '+z'; None for anything else (a rotated or missing front)."""
+    m = re.fullmatch(r"\s*([+-])([XYZ])\s*", text)
+    return f"{m.group(1)}{m.group(2).lower()}" if m else None
+
+
+def read_sources(folder: Path, categories: tuple[str, ...]) -> list[RealMesh]:
+    """The meshes of ``SOURCES.md``'s table with their axes. Tables have no front: their long axis
+    is put along X (as the built-in tables have theirs), round and square ones face -Z as they are;
+    a front that is no axis (rotated about up) is found by the mirror plane (``auto``)."""
+    rows = []
+    for line in (folder / "SOURCES.md").read_text().splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) < 8 or not cells[0].startswith("`"):
+            continue
+        rel = cells[0].strip("`")
+        category = rel.split("/")[0]
+        if category not in categories or not (folder / rel).is_file():
+            continue
+        up, front_text = _axis(cells[6]), cells[7]
+        if up is None:
+            raise SystemExit(f"{folder / 'SOURCES.md'}: {rel}: no up axis in {cells[6]!r}")
+        if front_text.startswith("none"):
+            long_axis = re.search(r"long axis ([XYZ])", front_text)
+            front = "-z" if not long_axis or long_axis.group(1) == "X" else "-x"
+        else:
+            front = _axis(front_text) or "auto"
+        rows.append(RealMesh(category, folder / rel, up, front))
+    return rows
+
+
+# Set in the parent before the workers fork; read-only in the workers.
+_STATE: dict = {}
+
+
+def _bundle(root: Path | None, category: str):
+    from training.evaluate import OnnxBundle
+
+    key = (str(root), category)
+    if key not in _STATE.setdefault("bundles", {}):
+        folder = newest_shipped(root, category) if root else None
+        _STATE["bundles"][key] = OnnxBundle(folder, threads=1) if folder else None
+    return _STATE["bundles"][key]
+
+
+def _reconstruct_all(model, images: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, int]]:
+    out = model.infer(images)
+    result = []
+    for logits, kappa in zip(out["logits"], out["kappa"], strict=True):
+        c = int(np.argmax(logits))
+        rec = reconstruct(model.graph, c, kappa, model.blend_gain, model.shrink(c), model.dp_bounds)
+        result.append((rec.final, rec.faces, c))
+    return result
+
+
+def measure(job: tuple[int, RealMesh]) -> dict:
+    """Coverage and reconstruction figures of one real mesh."""
+    import trimesh
+    from threadpoolctl import threadpool_limits
+
+    from training.data.render import MeshRenderer
+    from training.data.write import photo_input, sample_view
+    from training.ingest import ingest_mesh
+
+    k, real = job
+    views, roots = _STATE["views"], _STATE["roots"]
+    t0 = time.perf_counter()
+    with threadpool_limits(1):
+        ingested = ingest_mesh(real.path, up=real.up, front=real.front, budget=2500)
+        mesh = ingested.mesh
+        row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
+                     "vertices": len(mesh.vertices)}
+        graph = load_graph(newest_shipped(roots[0], real.category) / "graph.npz")
+        dst = fit.prepare(mesh.vertices, mesh.faces, FIT)
+        rng = np.random.default_rng([FIT.seed, k])
+        fits = []
+        for node in graph.nodes:
+            src = fit.prepare(node.vertices, node.faces, FIT)
+            before = fit.surface_distance(src.vertices, src.faces, dst, rng, FIT.n_eval)
+            dp = fit.fit_pair(src, dst, FIT)
+            after = fit.surface_distance(fit.deformed_vertices(src, dp), src.faces, dst, rng, FIT.n_eval)
+            fits.append((after, before, node.name))
+        after, before, name = min(fits)
+        row["fit"] = {"after": after, "before": before, "node": name}
+        # pictures: the same viewpoints and photo draws for every bundle
+        target = M.prepare_target(mesh.vertices, mesh.faces, n_points=N_POINTS, rng=np.random.default_rng([7, k]))
+        renderer = MeshRenderer(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
+        clean, photo = [], []
+        for v in range(views):
+            vrng = np.random.default_rng([11, k, v])
+            view = sample_view(real.category, vrng)
+            clean.append(preprocess(renderer.render(view)))
+            photo.append(photo_input(renderer, view, vrng, as_served=True)[0])
+        row["bundles"] = {}
+        for root in roots:
+            model = _bundle(root, real.category)
+            if model is None:
+                continue
+            scores = {}
+            for split, images in (("clean", clean), ("photo", photo)):
+                recs = _reconstruct_all(model, np.stack(images))
+                pairs = [M.compare(vv, ff, target, rng=np.random.default_rng([13, k, j]))
+                         for j, (vv, ff, _) in enumerate(recs)]
+                scores[split] = {"dist3d": float(np.mean([d for d, _ in pairs])),
+                                 "iou": float(np.mean([i for _, i in pairs])),
+                                 "nodes": [graph.nodes[c].name for _, _, c in recs]}
+            row["bundles"][str(root)] = scores | {"version": model.manifest.get("version")}
+    row["seconds"] = round(time.perf_counter() - t0, 1)
+    return row
+
+
+def family_spread(root: Path, category: str) -> float:
+    """Median over the graph's nodes of the fit error onto its nearest other node (after the FFD)."""
+    g = load_graph(newest_shipped(root, category) / "graph.npz")
+    err = np.array(g.pairwise_error, np.float64)
+    np.fill_diagonal(err, np.inf)
+    return float(np.median(err.min(axis=1)))
+
+
+def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], views: int) -> str:
+    names = [str(r) for r in roots]
+
+    def label(root: str) -> str:
+        versions = {r["bundles"][root]["version"] for r in rows if root in r["bundles"]}
+        shown = Path(root).resolve()
+        shown = shown.relative_to(ROOT) if shown.is_relative_to(ROOT) else Path(shown.name)
+        return f"`{shown}` ({', '.join(sorted(v for v in versions if v))})"
+
+    lines = ["# The built-in families against real objects", "",
+             f"Measured by `benchmarks/realcad.py` on {len(rows)} real CAD meshes; {views} views each; bundles: "
+             + "; ".join(label(n) for n in names) + ".", "",
+             "Fit: the graph builder's symmetric-FFD fit of the nearest family member (two-sided surface distance, "
+             "bounding-box diagonal 1), before -> after the fit; family: the same figure among the family's own "
+             "members (median). dist_3D and IoU: the bundle's reconstruction from renders of the real mesh against "
+             "the real mesh, clean and photo-like.", "",
+             "## Summary", "",
+             "| category | meshes | fit after (mean) | family | ratio | " + " | ".join(
+                 f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
+             + " |", "|---|---|---|---|---|" + "---|---|" * len(names)]
+    order = sorted({r["category"] for r in rows})
+    for cat in [*order, "mean"]:
+        sel = [r for r in rows if cat == "mean" or r["category"] == cat]
+        fit_after = float(np.mean([r["fit"]["after"] for r in sel]))
+        spread = float(np.mean([spreads[c] for c in order])) if cat == "mean" else spreads[cat]
+        cells = [f"**{cat}**" if cat == "mean" else cat, str(len(sel)), f"{fit_after:.4f}", f"{spread:.4f}",
+                 f"{fit_after / spread:.1f}"]
+        for n in names:
+            got = [r["bundles"][n] for r in sel if n in r["bundles"]]
+            if not got:
+                cells += ["-", "-"]
+                continue
+            mean = {k: {s: float(np.mean([g[s][k] for g in got])) for s in ("clean", "photo")}
+                    for k in ("dist3d", "iou")}
+            cells += [f"{mean['dist3d']['clean']:.4f} / {mean['dist3d']['photo']:.4f}",
+                      f"{mean['iou']['clean']:.3f} / {mean['iou']['photo']:.3f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", "## Per mesh", "",
+              "| category | file | front | nearest node | fit before -> after | " + " | ".join(
+                  f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
+              + " |", "|---|---|---|---|---|" + "---|---|" * len(names)]
+    for r in sorted(rows, key=lambda r: (r["category"], -r["fit"]["after"])):
+        cells = [r["category"], f"`{r['file']}`", r["front"], r["fit"]["node"],
+                 f"{r['fit']['before']:.4f} -> {r['fit']['after']:.4f}"]
+        for n in names:
+            b = r["bundles"].get(n)
+            cells += ["-", "-"] if b is None else [f"{b['clean']['dist3d']:.4f} / {b['photo']['dist3d']:.4f}",
+                                                    f"{b['clean']['iou']:.3f} / {b['photo']['iou']:.3f}"]
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("realcad", type=Path, help="folder of real meshes: <category>/<file> and SOURCES.md")
+    p.add_argument("--out", type=Path, required=True, help="the markdown report")
+    p.add_argument("--json", type=Path, default=None, help="also the raw figures")
+    p.add_argument("--models", type=Path, default=ROOT / "models", help="bundle root (default models/)")
+    p.add_argument("--compare", type=Path, default=None, help="a second bundle root, e.g. an older checkout's")
+    p.add_argument("--categories", nargs="+", default=list(CATEGORIES), choices=CATEGORIES)
+    p.add_argument("--views", type=int, default=6, help="renders per mesh, clean and photo-like each (default 6)")
+    p.add_argument("--workers", type=int, default=2)
+    args = p.parse_args()
+    meshes = read_sources(args.realcad, tuple(args.categories))
+    if not meshes:
+        raise SystemExit(f"{args.realcad}: no meshes of {', '.join(args.categories)} in SOURCES.md")
+    roots = [args.models] + ([args.compare] if args.compare else [])
+    _STATE.update(views=args.views, roots=roots)
+    t0 = time.perf_counter()
+    jobs = list(enumerate(meshes))
+    rows = []
+    with mp.get_context("fork").Pool(args.workers) as pool:
+        for row in pool.imap_unordered(measure, jobs):
+            rows.append(row)
+            print(f"{row['category']:12s} {row['file']:40s} fit {row['fit']['after']:.4f} ({row['seconds']} s)",
+                  file=sys.stderr)
+    spreads = {c: family_spread(args.models, c) for c in sorted({r["category"] for r in rows})}
+    args.out.write_text(markdown(rows, roots, spreads, args.views))
+    if args.json:
+        args.json.write_text(json.dumps({"rows": rows, "family": spreads}, indent=1) + "\n")
+    print(f"{len(rows)} meshes in {time.perf_counter() - t0:.0f} s -> {args.out}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
