@@ -379,6 +379,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
         raise
-    evaluation.bundle = target
-    evaluation.manifest = json.loads((target / "manifest.json").read_text())
+    manifest = json.loads((target / "manifest.json").read_text())
+    for ev in (evaluation, *evaluation.others.values()):  # they were made in the staging folder
+        ev.bundle, ev.manifest = target, manifest
     return target, evaluation

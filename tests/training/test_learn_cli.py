@@ -53,7 +53,7 @@ def test_build_runs_the_whole_pipeline(tmp_path, capsys):
     meshes = S.write_meshes(tmp_path / "meshes")
     out = tmp_path / "work"
     argv = ["build", "car", "--meshes", str(meshes), "--preset", "fast", "--out", str(out), "--count", "30",
-            "--workers", "1", "--figure-rows", "2", "--version", "b1", *TINY_TRAINING]
+            "--photo", "0.2", "--workers", "1", "--figure-rows", "2", "--version", "b1", *TINY_TRAINING]
     assert main(argv) == 0
     names = ["graph", "data", "train", "export", "export", "evaluate", "build"]  # the paper's setup, then ours
     steps = [line.split(":")[0] for line in capsys.readouterr().out.splitlines()]
@@ -65,6 +65,11 @@ def test_build_runs_the_whole_pipeline(tmp_path, capsys):
     report = (out / "report" / "report.md").read_text()
     assert "## Options compared" in report and "b1-paper" in report and "paper setup" in report
     assert "joint fine-tuning 2 epochs" in report
+    # photo-like samples in the data, and both evaluation splits (fast: 40, here all 9 test samples)
+    data = json.loads((out / "data" / "manifest.json").read_text())
+    assert data["photo"] == 0.2 and data["eval"]["count"] == 9
+    assert "## The test splits" in report and report.count("| photo-like |") == 3  # ours, then two bundles
+    assert json.loads((bundle / "manifest.json").read_text())["metrics"]["splits"]["photo"]["n_test"] == 9
     checker = S.check_bundle_module()
     if checker is not None:
         assert checker.check(bundle) == []
