@@ -18,10 +18,11 @@ the graph builder ingests: cleaned, canonical frame, 2,500 vertices):
 With the training extras installed (``make venv``)::
 
     python benchmarks/realcad.py REALCAD --out COVERAGE.md [--models models] [--compare OLD_MODELS]
-        [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
+        [--graphs BUILD] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
 
 ``--models`` and ``--compare`` are bundle roots (``<root>/<category>/<version>``); the newest bundle
-of each category is used; coverage is measured on ``--models``' graphs. The markdown goes to
+of each category is used; coverage is measured on ``--models``' graphs, or with ``--graphs ROOT``
+on ``ROOT/<category>/graph/graph.npz`` (a ``build`` folder: a family not trained yet). The markdown goes to
 ``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``.
 """
 from __future__ import annotations
@@ -132,7 +133,7 @@ def measure(job: tuple[int, RealMesh]) -> dict:
         mesh = ingested.mesh
         row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
                      "vertices": len(mesh.vertices)}
-        graph = load_graph(newest_shipped(roots[0], real.category) / "graph.npz")
+        graph = load_graph(graph_path(real.category))
         dst = fit.prepare(mesh.vertices, mesh.faces, FIT)
         rng = np.random.default_rng([FIT.seed, k])
         fits = []
@@ -171,15 +172,23 @@ def measure(job: tuple[int, RealMesh]) -> dict:
     return row
 
 
-def family_spread(root: Path, category: str) -> float:
+def graph_path(category: str) -> Path:
+    """The graph the coverage is measured on: ``--graphs``' or the first bundle root's."""
+    if _STATE.get("graphs"):
+        return _STATE["graphs"] / category / "graph" / "graph.npz"
+    return newest_shipped(_STATE["roots"][0], category) / "graph.npz"
+
+
+def family_spread(category: str) -> float:
     """Median over the graph's nodes of the fit error onto its nearest other node (after the FFD)."""
-    g = load_graph(newest_shipped(root, category) / "graph.npz")
+    g = load_graph(graph_path(category))
     err = np.array(g.pairwise_error, np.float64)
     np.fill_diagonal(err, np.inf)
     return float(np.median(err.min(axis=1)))
 
 
-def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], views: int) -> str:
+def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], views: int,
+             graphs: Path | None = None) -> str:
     names = [str(r) for r in roots]
 
     def label(root: str) -> str:
@@ -190,7 +199,8 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
 
     lines = ["# The built-in families against real objects", "",
              f"Measured by `benchmarks/realcad.py` on {len(rows)} real CAD meshes; {views} views each; bundles: "
-             + "; ".join(label(n) for n in names) + ".", "",
+             + "; ".join(label(n) for n in names) + "; coverage on "
+             + ("the first bundles' graphs" if graphs is None else f"the graphs under `{graphs.name}/`") + ".", "",
              "Fit: the graph builder's symmetric-FFD fit of the nearest family member (two-sided surface distance, "
              "bounding-box diagonal 1), before -> after the fit; family: the same figure among the family's own "
              "members (median). dist_3D and IoU: the bundle's reconstruction from renders of the real mesh against "
@@ -238,6 +248,8 @@ def main() -> None:
     p.add_argument("--json", type=Path, default=None, help="also the raw figures")
     p.add_argument("--models", type=Path, default=ROOT / "models", help="bundle root (default models/)")
     p.add_argument("--compare", type=Path, default=None, help="a second bundle root, e.g. an older checkout's")
+    p.add_argument("--graphs", type=Path, default=None,
+                   help="measure coverage on ROOT/<category>/graph/graph.npz instead of the bundles' graphs")
     p.add_argument("--categories", nargs="+", default=list(CATEGORIES), choices=CATEGORIES)
     p.add_argument("--views", type=int, default=6, help="renders per mesh, clean and photo-like each (default 6)")
     p.add_argument("--workers", type=int, default=2)
@@ -246,7 +258,7 @@ def main() -> None:
     if not meshes:
         raise SystemExit(f"{args.realcad}: no meshes of {', '.join(args.categories)} in SOURCES.md")
     roots = [args.models] + ([args.compare] if args.compare else [])
-    _STATE.update(views=args.views, roots=roots)
+    _STATE.update(views=args.views, roots=roots, graphs=args.graphs)
     t0 = time.perf_counter()
     jobs = list(enumerate(meshes))
     rows = []
@@ -255,8 +267,8 @@ def main() -> None:
             rows.append(row)
             print(f"{row['category']:12s} {row['file']:40s} fit {row['fit']['after']:.4f} ({row['seconds']} s)",
                   file=sys.stderr)
-    spreads = {c: family_spread(args.models, c) for c in sorted({r["category"] for r in rows})}
-    args.out.write_text(markdown(rows, roots, spreads, args.views))
+    spreads = {c: family_spread(c) for c in sorted({r["category"] for r in rows})}
+    args.out.write_text(markdown(rows, roots, spreads, args.views, args.graphs))
     if args.json:
         args.json.write_text(json.dumps({"rows": rows, "family": spreads}, indent=1) + "\n")
     print(f"{len(rows)} meshes in {time.perf_counter() - t0:.0f} s -> {args.out}", file=sys.stderr)

@@ -1,4 +1,4 @@
-"""Procedural cars: eight body styles over one parametric builder.
+"""Procedural cars: eleven body styles over one parametric builder.
 
 A car is drawn in metres with its front bumper at z = 0 and its tail at z = L (front towards
 -Z), the ground at y = 0 and the body centred on X = 0. The builder combines
@@ -11,7 +11,13 @@ A car is drawn in metres with its front bumper at z = 0 and its tail at z = L (f
 - tyres (rounded cylinders touching y = 0) with recessed rims and spokes, joined to the body by
   axles and an underbody block so the model is one connected solid;
 - per-style parts: bumpers, lights, grille, mirrors, wings and fender flares over the wheels,
-  roof rails, a rear wing, a spare wheel, a pickup bed and a third axle.
+  roof rails, a rear wing, a spare wheel, a pickup bed and a third axle;
+- an open top (roadster): no glasshouse but a cockpit sunk into the body, two seat backs, a raked
+  windscreen frame and now and then roll hoops;
+- a fastback: a crowned roof that slopes in one long line to the tail, over a short, rounded nose
+  (from the rear-engined coupes to the round small cars of the fifties);
+- separate fenders (classic): a narrow body between wheels set outboard of it, each under a deep
+  wing, with running boards between the wings, an upright windscreen and a tall grille.
 
 The sub-types differ in the profile itself (bonnet length, roof line, boot or none, bed), in the
 window layout (two, four or five doors, quarter windows, panel van) and in optional parts, not
@@ -44,7 +50,8 @@ from .parts import (
     union,
 )
 
-VARIANTS: tuple[str, ...] = ("sedan", "hatchback", "suv", "pickup", "van", "sports", "estate", "coupe")
+VARIANTS: tuple[str, ...] = ("sedan", "hatchback", "suv", "pickup", "van", "sports", "estate", "coupe", "roadster",
+                             "classic", "fastback")
 
 #: width of the pillars and roof rail framing the side windows (side view, metres)
 GLASS_INSET = 0.075
@@ -93,7 +100,11 @@ class CarSpec:
     rim: float = 0.65
     grille_slots: int = 2
     bed_floor: float = 0.0
-    track_inset: float = 0.01  # tyre face inboard of the flank
+    track_inset: float = 0.01  # tyre face inboard of the flank (negative: the wheels stand outboard)
+    crown: float = 0.035  # how much the roof's centre line rises above its edges
+    open_top: bool = False  # roadster: a cockpit instead of a glasshouse
+    hoops: bool = False  # roll hoops behind the seats (open top only)
+    running_boards: bool = False  # classic: boards between the front and rear wings
 
     @property
     def track_x(self) -> float:
@@ -173,7 +184,7 @@ def _glasshouse(s: CarSpec) -> Manifold:
     hw_t = s.tumble * hw_b
     belt_r = s.belt + s.wedge
     rc = min(0.16, 0.4 * hw_t)
-    crown = 0.035
+    crown = s.crown
     pts = [(x, s.belt - 0.03, s.screen_base) for x in (-hw_b, hw_b)]
     pts += [(x, belt_r - 0.03, s.pillar_foot) for x in (-hw_b, hw_b)]
     for sx in (-1, 1):
@@ -272,13 +283,52 @@ def _bed(body: Manifold, s: CarSpec) -> Manifold:
     return body - box([0, s.bed_floor + 1.5, (z0 + z1) / 2], [2 * (hw - wall), 3.0, z1 - z0])
 
 
+def _cockpit(body: Manifold, s: CarSpec) -> tuple[Manifold, list[Manifold]]:
+    """An open top: the cockpit sunk into the body behind the windscreen, two seat backs, the
+    windscreen's frame (a thin raked slab) and, now and then, roll hoops behind the seats."""
+    hw = s.width / 2
+    z0, z1 = s.screen_base + 0.25, s.pillar_foot
+    floor = s.belt - 0.38
+    body = body - rounded_box([0, floor + 1.0, (z0 + z1) / 2], [2 * (hw - 0.16), 2.0, z1 - z0], 0.12, 6)
+    seat_z = z1 - 0.22
+    # seat backs stand on the cockpit floor and rise above the belt (headrests)
+    seats = mirrored(rounded_box([0.26 * s.width, (floor - 0.04 + s.belt + 0.3) / 2, seat_z],
+                                 [0.38, s.belt + 0.34 - floor, 0.14], 0.05, 4))
+    top = s.belt + 0.3
+    rake = np.tan(np.radians(60.0))
+    hw_s = hw - 0.14
+    screen = Manifold.hull_points(np.array([(x, y, z) for x in (-hw_s, hw_s) for y, z in
+                                            ((s.belt - 0.08, s.screen_base), (top, s.screen_base + 0.38 * rake))
+                                            for z in (z, z + 0.07)]))
+    parts = [seats, screen]
+    if s.hoops:
+        for x in (-0.26 * s.width, 0.26 * s.width):
+            parts.append(cylinder_between([x, floor - 0.04, seat_z + 0.12], [x, s.belt + 0.42, seat_z + 0.16], 0.05,
+                                          segments=10))
+    return body, parts
+
+
+def _running_boards(s: CarSpec) -> Manifold:
+    """Boards along both flanks between the wings, at sill height, out to the wheels' outer face."""
+    z0 = s.axles[0] + s.tyre_r * 0.6
+    z1 = s.axles[-1] - s.tyre_r * 0.6
+    x1 = s.track_x + s.tyre_w / 2
+    return mirrored(box([(s.width / 2 - 0.05 + x1) / 2, s.sill + 0.03, (z0 + z1) / 2],
+                        [x1 - s.width / 2 + 0.1, 0.05, z1 - z0]))
+
+
 def build(s: CarSpec) -> trimesh.Trimesh:
     body = _lower_body(s)
     body = _front_details(body, s)
     if s.rear == "bed":
         body = _bed(body, s)
     body, running = _wheels_and_arches(body, s)
-    return crumb_free_mesh(union([body, _glasshouse(s), *running, *_extras(s)]))
+    if s.open_top:
+        body, top = _cockpit(body, s)
+    else:
+        top = [_glasshouse(s)]
+    boards = [_running_boards(s)] if s.running_boards else []
+    return crumb_free_mesh(union([body, *top, *running, *boards, *_extras(s)]))
 
 
 # --------------------------------------------------------------------------- sub-types
@@ -425,8 +475,50 @@ def _coupe(rng: np.random.Generator) -> CarSpec:
     return CarSpec(**s, window_cuts=cuts)
 
 
+def _roadster(rng: np.random.Generator) -> CarSpec:
+    s = _common(rng, (3.9, 4.6), (1.7, 1.95), (0.3, 0.35), (0.21, 0.3), (0.8, 1.05), (0.75, 1.05))
+    s.update(sill=_u(rng, 0.1, 0.16), nose=_u(rng, 0.48, 0.6), belt=_u(rng, 0.78, 0.9), wedge=_u(rng, 0.0, 0.04),
+             roof=_u(rng, 1.1, 1.2), screen_base=_u(rng, 1.5, 2.1), rear="deck", tumble=0.8, open_top=True,
+             hoops=bool(rng.random() < 0.4), arch_gap=_u(rng, 0.02, 0.05), nose_round=_u(rng, 0.15, 0.32),
+             flare=_u(rng, 0.0, 0.05), spokes=int(rng.choice([5, 10, 10])))
+    s["roof_front"] = s["screen_base"] + 0.4
+    s["roof_rear"] = s["roof_front"] + 0.3
+    s["pillar_foot"] = s["screen_base"] + _u(rng, 1.0, 1.35)
+    s["deck"] = s["belt"] + s["wedge"] + _u(rng, -0.04, 0.04)
+    return CarSpec(**s, window_cuts=[])
+
+
+def _classic(rng: np.random.Generator) -> CarSpec:
+    s = _common(rng, (4.2, 5.2), (1.45, 1.65), (0.36, 0.42), (0.14, 0.18), (0.7, 0.9), (0.6, 0.9))
+    s.update(sill=_u(rng, 0.42, 0.52), nose=_u(rng, 1.0, 1.15), belt=_u(rng, 1.08, 1.2), wedge=0.0,
+             roof=_u(rng, 1.75, 1.95), screen_base=_u(rng, 1.6, 2.1), rear="deck", tumble=_u(rng, 0.9, 0.96),
+             arch_gap=_u(rng, 0.03, 0.06), nose_round=_u(rng, 0.03, 0.08), grille_slots=int(rng.integers(3, 6)),
+             spare=bool(rng.random() < 0.5), running_boards=True, spokes=int(rng.choice([8, 10, 12])),
+             rim=_u(rng, 0.5, 0.62))
+    s["track_inset"] = -_u(rng, 0.1, 0.2)  # the wheels stand outboard of the narrow body
+    s["flare"] = s["tyre_w"] - s["track_inset"] + 0.04  # the wings reach past the tyres
+    _glass(s, rng, (8, 20), (1.0, 1.5))
+    s["pillar_foot"] = min(s["roof_rear"] + _u(rng, 0.1, 0.3), s["length"] - 0.6)
+    s["deck"] = s["belt"] - _u(rng, 0.1, 0.25)
+    door = (s["screen_base"] + s["pillar_foot"]) / 2 + _u(rng, -0.05, 0.1)
+    return CarSpec(**s, window_cuts=[door] if rng.random() < 0.7 else [])
+
+
+def _fastback(rng: np.random.Generator) -> CarSpec:
+    s = _common(rng, (3.9, 4.6), (1.55, 1.85), (0.3, 0.34), (0.16, 0.26), (0.7, 0.95), (0.7, 1.0))
+    s.update(sill=_u(rng, 0.15, 0.24), nose=_u(rng, 0.5, 0.68), belt=_u(rng, 0.82, 0.95), wedge=_u(rng, 0.0, 0.04),
+             roof=_u(rng, 1.28, 1.52), screen_base=_u(rng, 1.1, 1.5), rear="deck", tumble=_u(rng, 0.68, 0.8),
+             crown=_u(rng, 0.06, 0.14), nose_round=_u(rng, 0.25, 0.45), flare=_u(rng, 0.0, 0.08),
+             arch_gap=_u(rng, 0.03, 0.06))
+    _glass(s, rng, (56, 64), (0.35, 0.7))
+    s["pillar_foot"] = s["length"] - _u(rng, 0.3, 0.5)
+    s["deck"] = s["belt"] + s["wedge"] - _u(rng, 0.0, 0.06)
+    return CarSpec(**s, window_cuts=[s["roof_rear"] - _u(rng, 0.0, 0.2)] if rng.random() < 0.7 else [])
+
+
 _SAMPLERS = {"sedan": _sedan, "hatchback": _hatchback, "suv": _suv, "pickup": _pickup, "van": _van,
-             "sports": _sports, "estate": _estate, "coupe": _coupe}
+             "sports": _sports, "estate": _estate, "coupe": _coupe, "roadster": _roadster, "classic": _classic,
+             "fastback": _fastback}
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:

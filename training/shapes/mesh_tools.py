@@ -67,7 +67,8 @@ def crumb_free_mesh(solid: Manifold) -> trimesh.Trimesh:
     shells = solid.decompose()
     if len(shells) > 1:
         total = sum(max(p.volume(), 0.0) for p in shells)
-        solid = Manifold.compose([p for p in shells if p.volume() > SPECK_FRACTION * total])
+        # disjoint shells: their union is their composition (manifold3d 4 has no compose)
+        solid = union([p for p in shells if p.volume() > SPECK_FRACTION * total])
     return _collapse_crumbs(to_trimesh(solid))
 
 
