@@ -76,25 +76,30 @@ def _optimise(n: int, batch_size: int, generator: torch.Generator, optimizer: to
 
 def train_autoencoder_epoch(cae: nn.Module, images: np.ndarray, optimizer: torch.optim.Optimizer, batch_size: int,
                             generator: torch.Generator, progress: Progress | None = None,
-                            mirror: bool = False) -> float:
-    """One epoch of MSE reconstruction training; images uint8 (N, 220, 220). Mean loss."""
+                            mirror: bool = False, targets: np.ndarray | None = None) -> float:
+    """One epoch of MSE reconstruction training; images uint8 (N, 220, 220), and ``targets`` the
+    pictures to draw from them (the same shape; None: the images themselves). Mean loss."""
     cae.train()
 
     def batch_loss(idx: torch.Tensor) -> torch.Tensor:
-        x = image_batch(images, idx, _flips(idx, generator, mirror))
-        return nn.functional.mse_loss(cae(x), x)
+        flips = _flips(idx, generator, mirror)
+        x = image_batch(images, idx, flips)
+        return nn.functional.mse_loss(cae(x), x if targets is None else image_batch(targets, idx, flips))
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, progress)
 
 
 @torch.no_grad()
-def autoencoder_loss(cae: nn.Module, images: np.ndarray, batch_size: int = 128) -> float:
-    """Mean squared reconstruction error over images uint8 (N, 220, 220) (all pixels)."""
+def autoencoder_loss(cae: nn.Module, images: np.ndarray, batch_size: int = 128,
+                     targets: np.ndarray | None = None) -> float:
+    """Mean squared reconstruction error over images uint8 (N, 220, 220) (all pixels), against
+    ``targets`` where given."""
     cae.eval()
     total = 0.0
     for idx in batches(len(images), batch_size):
         x = image_batch(images, idx)
-        total += float(nn.functional.mse_loss(cae(x), x, reduction="sum"))
+        y = x if targets is None else image_batch(targets, idx)
+        total += float(nn.functional.mse_loss(cae(x), y, reduction="sum"))
     return total / max(images.size, 1)
 
 
@@ -133,27 +138,31 @@ def head_loss(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, target
 
 
 def joint_losses(models: dict[str, nn.Module], losses: dict[str, nn.Module], x: torch.Tensor, label: torch.Tensor,
-                 kappa: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-    """(reconstruction MSE, classifier loss, regressor MSE, logits) of one batch through the
-    shared encoder: the objectives of the joint fine-tuning stage."""
+                 kappa: torch.Tensor, y: torch.Tensor | None = None,
+                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(reconstruction MSE against ``y`` (default x), classifier loss, regressor MSE, logits) of
+    one batch through the shared encoder: the objectives of the joint fine-tuning stage."""
     z = models["cae"].encoder(x)
     logits = models["classifier"](z)
-    rec = nn.functional.mse_loss(models["cae"].decoder(z), x)
+    rec = nn.functional.mse_loss(models["cae"].decoder(z), x if y is None else y)
     return rec, losses["classifier"](logits, label), losses["regressor"](models["regressor"](z), kappa), logits
 
 
 def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray,
                       labels: torch.Tensor, kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
                       generator: torch.Generator, weights: tuple[float, float, float],
-                      clip: float | None = None, mirror: bool = False) -> float:
+                      clip: float | None = None, mirror: bool = False, targets: np.ndarray | None = None) -> float:
     """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
-    trained together (gradient norm clipped to ``clip``); mean weighted loss."""
+    trained together (gradient norm clipped to ``clip``; the reconstruction drawn against
+    ``targets`` where given); mean weighted loss."""
     for m in models.values():
         m.train()
 
     def batch_loss(idx: torch.Tensor) -> torch.Tensor:
-        x = image_batch(images, idx, _flips(idx, generator, mirror))
-        parts = joint_losses(models, losses, x, labels[idx], kappa[idx])[:3]
+        flips = _flips(idx, generator, mirror)
+        x = image_batch(images, idx, flips)
+        y = None if targets is None else image_batch(targets, idx, flips)
+        parts = joint_losses(models, losses, x, labels[idx], kappa[idx], y)[:3]
         return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, clip=clip)
@@ -161,13 +170,15 @@ def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module]
 
 @torch.no_grad()
 def joint_test(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray, labels: torch.Tensor,
-               kappa: torch.Tensor, batch_size: int = 128) -> dict[str, float]:
-    """Mean reconstruction, classifier and regressor losses and the index accuracy on a split."""
+               kappa: torch.Tensor, batch_size: int = 128, targets: np.ndarray | None = None) -> dict[str, float]:
+    """Mean reconstruction (against ``targets`` where given), classifier and regressor losses and
+    the index accuracy on a split."""
     for m in models.values():
         m.eval()
     sums = np.zeros(4)
     for idx in batches(len(images), batch_size):
-        rec, cls, reg, logits = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx])
+        y = None if targets is None else image_batch(targets, idx)
+        rec, cls, reg, logits = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx], y)
         sums += np.array([float(rec), float(cls), float(reg), float((logits.argmax(1) == labels[idx]).sum())
                           / len(idx)]) * len(idx)
     rec, cls, reg, acc = (float(v) for v in sums / max(len(images), 1))

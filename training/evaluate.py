@@ -573,6 +573,8 @@ def _options(manifest: dict[str, Any]) -> str:
     if cfg.get("finetune_epochs"):
         parts.append("paper setup (before the joint stage)" if setup == "paper"
                      else f"joint fine-tuning {cfg['finetune_epochs']} epochs")
+    if photo := manifest.get("training", {}).get("data_photo"):
+        parts.append(f"photo-like data {photo:g}")
     channels = cfg.get("encoder_channels")
     if channels and list(channels) != [8, 16, 32]:
         parts.append("encoder " + "/".join(str(c) for c in channels))
@@ -583,9 +585,17 @@ def _options(manifest: dict[str, Any]) -> str:
         parts.append("mirror averaging")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("mirror augmentation", cfg.get("mirror_augment")),
+                                    ("clean-render CAE targets", cfg.get("cae_target") == "clean"
+                                     and _photo_like(manifest)),
                                     ("int8 heads", opts.get("quantize")), ("float16 graph", opts.get("graph_float16")))
               if on]
     return ", ".join(parts)
+
+
+def _photo_like(manifest: dict[str, Any]) -> bool:
+    """Whether the bundle's training set had photo-like or cluttered samples (it recorded the fractions)."""
+    training = manifest.get("training", {})
+    return bool(training.get("data_photo") or training.get("data_backgrounds"))
 
 
 def compared_metrics(evaluation: Evaluation, other: Path) -> tuple[dict[str, Any], dict[str, Any], bool]:

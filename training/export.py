@@ -186,6 +186,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "training": {"preset": config["train"]["preset"], "seed": config["train"]["seed"],
                      "data_size": data["count"], "train_size": data["train"], "test_size": data["test"],
                      "data_path": data["path"], "data_sampler": data.get("sampler"), "config": config["train"],
+                     **{f"data_{k}": data[k] for k in ("photo", "backgrounds") if data.get(k)},
                      "setup": setup,
                      "seconds": {s: stages.get(s, {}).get("seconds") for s in STAGES},
                      "source": source or {"kind": "run"}},

@@ -75,7 +75,7 @@ def _train_config(args: argparse.Namespace):
                   head_batch_size=args.head_batch_size, classifier_loss=args.classifier_loss,
                   latent_norm=args.latent_norm, finetune_epochs=args.finetune_epochs,
                   encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None,
-                  threads=args.threads)
+                  cae_target=args.cae_target, threads=args.threads)
 
 
 def _summary_train(log: dict[str, Any]) -> str:
@@ -279,6 +279,7 @@ def cmd_build(args: argparse.Namespace) -> int:
 #: (a test checks them against ``training.train.PRESETS`` and ``training.nets.classifier.LOSSES``)
 PRESET_NAMES = ("fast", "standard", "paper")
 CLASSIFIER_LOSSES = ("multilabel_soft_margin", "cross_entropy")
+CAE_TARGETS = ("input", "clean")
 
 
 def _training_options(p: argparse.ArgumentParser) -> None:
@@ -301,6 +302,10 @@ def _training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--encoder-channels", type=int, nargs=3, default=None, metavar=("C1", "C2", "C3"),
                    help="widths of the encoder's convolutions (beyond the paper when wider; default the paper's "
                         "8 16 32; C3 must stay 32, the latent's)")
+    p.add_argument("--cae-target", choices=CAE_TARGETS, default=None,
+                   help="what the autoencoder draws: input (the image, the paper's) or clean (the sample's clean "
+                        "render, where the data set has photo-like samples; default: the preset's, clean in fast and "
+                        "standard)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 

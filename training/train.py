@@ -74,6 +74,9 @@ def default_threads() -> int:
     return 1
 
 
+CAE_TARGETS = ("input", "clean")
+
+
 @dataclass(frozen=True)
 class TrainConfig:
     """Everything that decides the weights (plus ``threads`` and ``checkpoint_seconds``, which don't)."""
@@ -98,6 +101,11 @@ class TrainConfig:
     #: beyond the paper: mirror augmentation (``training.engine``): random left-right mirror images in
     #: the CAE and joint stages, and the heads trained on the latents of both each image and its mirror
     mirror_augment: bool = False
+    #: what the autoencoder draws: "input" the image itself (the paper's), "clean" the sample's clean
+    #: render where the data set stores one (``training.data.write``: photo-like and cluttered
+    #: samples), so the latent holds the shape and not the appearance; the same as "input" on a set
+    #: of clean renders alone
+    cae_target: str = "input"
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
 
@@ -107,6 +115,8 @@ class TrainConfig:
         if len(self.encoder_channels) != 3 or self.encoder_channels[2] != PAPER_CHANNELS[2]:
             raise TrainError(f"encoder_channels needs 3 widths ending in {PAPER_CHANNELS[2]} (the latent), "
                              f"got {self.encoder_channels}")
+        if self.cae_target not in CAE_TARGETS:
+            raise TrainError(f"cae_target must be one of {', '.join(CAE_TARGETS)}, got {self.cae_target!r}")
         if len(self.finetune_weights) != 3:
             raise TrainError(f"finetune_weights needs 3 values (reconstruction, classifier, regressor), "
                              f"got {self.finetune_weights}")
@@ -137,10 +147,11 @@ class TrainConfig:
 PRESETS: dict[str, TrainConfig] = {
     "fast": TrainConfig(preset="fast", cae_epochs=6, classifier_epochs=40, regressor_epochs=40,
                         cae_batch_size=16, head_batch_size=32, latent_norm=True, target_norm=True,
-                        finetune_epochs=4, finetune_weights=(1.0, 1.0, 0.1), checkpoint_seconds=30.0),
+                        finetune_epochs=4, finetune_weights=(1.0, 1.0, 0.1), checkpoint_seconds=30.0,
+                        cae_target="clean"),
     "standard": TrainConfig(preset="standard", cae_epochs=8, classifier_epochs=15, regressor_epochs=10,
                             latent_norm=True, target_norm=True, finetune_epochs=4,
-                            finetune_weights=(1.0, 1.0, 0.1), mirror_augment=True),
+                            finetune_weights=(1.0, 1.0, 0.1), mirror_augment=True, cae_target="clean"),
     "paper": TrainConfig(preset="paper", cae_epochs=100, classifier_epochs=1000, regressor_epochs=1000,
                          cae_batch_size=32, head_batch_size=64, checkpoint_seconds=120.0),
 }
@@ -211,9 +222,11 @@ def portable_path(path: Path | str) -> str:
 
 def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:
     m = data.manifest
-    return {"path": portable_path(folder), "category": m["category"], "nodes": int(m["nodes"]),
-            "graph_sha256": m["graph_sha256"], "seed": m.get("seed"), "count": int(len(data)),
-            "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum()), "sampler": m.get("sampler")}
+    identity = {"path": portable_path(folder), "category": m["category"], "nodes": int(m["nodes"]),
+                "graph_sha256": m["graph_sha256"], "seed": m.get("seed"), "count": int(len(data)),
+                "train": int((data.split == 0).sum()), "test": int((data.split == 1).sum()),
+                "sampler": m.get("sampler")}
+    return identity | {k: m[k] for k in ("photo", "backgrounds") if m.get(k)}  # where the set has such samples
 
 
 def build_models(n_nodes: int, latent_norm: bool = False, target_norm: bool = False,
@@ -313,6 +326,11 @@ def _epoch_done(run: _Run, stage: str, entry: dict[str, Any]) -> None:
     run.save(stage)
 
 
+def _cae_targets(config: TrainConfig, data: Dataset) -> np.ndarray | None:
+    """What the autoencoder draws from ``data``'s images: None for the images themselves."""
+    return data.target if config.cae_target == "clean" else None
+
+
 def _train_cae(run: _Run, train_set: Dataset, test_set: Dataset, resumed: str | None, progress: bool) -> None:
     config, cae, stage_log = run.config, run.models["cae"], run.log["stages"]["cae"]
     if resumed != "cae" or run.optimizer is None:
@@ -322,8 +340,10 @@ def _train_cae(run: _Run, train_set: Dataset, test_set: Dataset, resumed: str | 
         for epoch in range(len(stage_log["epochs"]) + 1, config.cae_epochs + 1):
             t0 = time.perf_counter()
             loss = train_autoencoder_epoch(cae, train_set.images, run.optimizer, config.cae_batch_size,
-                                           _generator(config.seed, "cae", epoch), mirror=config.mirror_augment)
-            test = autoencoder_loss(cae, test_set.images) if len(test_set) else float("nan")
+                                           _generator(config.seed, "cae", epoch), mirror=config.mirror_augment,
+                                           targets=_cae_targets(config, train_set))
+            test = autoencoder_loss(cae, test_set.images, targets=_cae_targets(config, test_set)) if len(
+                test_set) else float("nan")
             _epoch_done(run, "cae", {"epoch": epoch, "train_loss": loss, "test_loss": test,
                                      "seconds": round(time.perf_counter() - t0, 3)})
             bar.set_postfix(train=f"{loss:.4f}", test=f"{test:.4f}")
@@ -435,10 +455,12 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, losses: dict[str
             t0 = time.perf_counter()
             loss = train_joint_epoch(run.models, losses, train_set.images, labels[0], kappa[0], run.optimizer,
                                      config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
-                                     clip=config.finetune_clip, mirror=config.mirror_augment)
+                                     clip=config.finetune_clip, mirror=config.mirror_augment,
+                                     targets=_cae_targets(config, train_set))
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
-                t = joint_test(run.models, losses, test_set.images, labels[1], kappa[1])
+                t = joint_test(run.models, losses, test_set.images, labels[1], kappa[1],
+                               targets=_cae_targets(config, test_set))
                 entry |= {"test_loss": w[0] * t["reconstruction"] + w[1] * t["classifier"] + w[2] * t["regressor"],
                           "test_accuracy": t["accuracy"], "test_reconstruction": t["reconstruction"],
                           "test_classifier": t["classifier"], "test_regressor": t["regressor"]}

@@ -1,5 +1,6 @@
 import json
 
+import numpy as np
 import pytest
 
 torch = pytest.importorskip("torch")
@@ -215,3 +216,24 @@ def test_mirror_augmentation_fits_the_heads_on_both_views(tmp_path):
     torch.testing.assert_close(models["classifier"].norm.mean, both.mean(0), atol=1e-5, rtol=1e-4)
     assert not torch.allclose(models["classifier"].norm.mean, encode(encoder, images).mean(0), atol=1e-5)
     assert T.PRESETS["standard"].mirror_augment and not T.PRESETS["paper"].mirror_augment
+
+
+def test_the_autoencoder_draws_the_clean_renders_of_photo_like_samples():
+    from training.engine import autoencoder_loss, train_autoencoder_epoch
+    from training.nets import build_cae
+
+    rng = np.random.default_rng(0)
+    images = rng.integers(0, 256, (6, 220, 220), dtype=np.uint8)
+    targets = np.full_like(images, 255)
+    results = []
+    for t in (None, targets):
+        torch.manual_seed(0)
+        cae = build_cae()
+        opt = torch.optim.Adam(cae.parameters(), lr=1e-3)
+        train_autoencoder_epoch(cae, images, opt, 3, torch.Generator().manual_seed(0), mirror=True, targets=t)
+        results.append((autoencoder_loss(cae, images), autoencoder_loss(cae, images, targets=targets)))
+    (self_loss, _), (_, target_loss) = results
+    assert results[0] != results[1] and target_loss < results[0][1]  # it learnt to draw the targets instead
+    assert T.PRESETS["standard"].cae_target == "clean" and T.PRESETS["paper"].cae_target == "input"
+    with pytest.raises(T.TrainError, match="cae_target"):
+        T.preset("fast", cae_target="photo")

@@ -13,6 +13,10 @@ split {train, test}, shards [{file, count, sha256}].
 ``view``        (n, 4) float32          azimuth, elevation, distance, fov of the camera
 ``sample_id``   (n,) int64              0..count-1
 ``split``       (n,) uint8              0 train (70 %), 1 test (30 %), fixed by the seed
+``target``      (n, 220, 220) uint8     only in sets with photo-like or cluttered samples: the
+                                        ``preprocess`` of the sample's clean render (grey Lambert on
+                                        white, the camera without roll or other field of view),
+                                        what the autoencoder learns to draw from the image
 ``background``  (n,) uint8              0 on white; 1 on clutter cut out by GrabCut; 2 on clutter
                                         GrabCut lost, cut out by the renderer's mask; 3 photo-like,
                                         cut out by GrabCut; 4 photo-like, GrabCut lost
@@ -61,12 +65,19 @@ class Dataset:
     split: np.ndarray
     background: np.ndarray
     manifest: dict
+    target: np.ndarray | None = None  # the clean renders (module docstring), where the set has them
 
     def __len__(self) -> int:
         return len(self.index)
 
+    @property
+    def clean(self) -> np.ndarray:
+        """(n, 220, 220) uint8: each sample's clean render, the image itself where it is one."""
+        return self.images if self.target is None else self.target
+
     def subset(self, mask: np.ndarray) -> Dataset:
-        return Dataset(*(getattr(self, f)[mask] for f in FIELDS), manifest=self.manifest)
+        return Dataset(*(getattr(self, f)[mask] for f in FIELDS), manifest=self.manifest,
+                       target=None if self.target is None else self.target[mask])
 
     def train(self) -> Dataset:
         return self.subset(self.split == 0)
@@ -92,12 +103,19 @@ def load_dataset(folder: Path, split: str | None = None) -> Dataset:
             raise Image2MeshError(f"{folder}: no evaluation split {split!r} (it has: {have}); write the set again "
                                   "with an evaluation count (image2mesh data --eval-count N)")
         shards = manifest["eval"]["splits"][split]["shards"]
-    parts: dict[str, list[np.ndarray]] = {f: [] for f in FIELDS}
+    parts: dict[str, list[np.ndarray]] = {f: [] for f in (*FIELDS, "target")}
     for shard in shards:
         with np.load(folder / shard["file"], allow_pickle=False) as z:
             for f in FIELDS:
                 # sets written before the background option have no such array: all on white
                 parts[f].append(z[f] if f in z.files else np.zeros(len(z["index"]), np.uint8))
+            if "target" in z.files:
+                parts["target"].append(z["target"])
+    if parts["target"] and len(parts["target"]) != len(shards):
+        raise Image2MeshError(f"{folder}: some shards have clean renders, others not; run the writer again")
+    targets = parts.pop("target")
+    target = np.concatenate(targets) if targets else None
     arrays = {f: np.concatenate(v) for f, v in parts.items()}
     order = np.argsort(arrays["sample_id"], kind="stable")
-    return Dataset(**{f: a[order] for f, a in arrays.items()}, manifest=manifest)
+    return Dataset(**{f: a[order] for f, a in arrays.items()}, manifest=manifest,
+                   target=None if target is None else target[order])

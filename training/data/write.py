@@ -27,6 +27,12 @@ say), and ``photo``, every one photo-like; ``image2mesh evaluate`` reports Table
 are written after the main shards (``eval-<split>-NNNNN.npz``) and do not change the set's
 identity, so an existing set gains them by running the writer again with ``eval_count``.
 
+A set with photo-like or cluttered samples also stores each sample's clean render (``target``,
+``clean_target``): the autoencoder learns to draw the object as the paper's renders show it from
+whatever the picture looks like, so its latent holds the shape and not the paint, the lights or the
+background. Shards of an older set of this kind gain it when the writer runs again (from their
+stored labels and views; the pictures are kept).
+
 Shards of ``shard_size`` samples are written by worker processes, each to a temporary file then
 renamed; the manifest comes last. Rerunning with the same graph, seed and count keeps the shards
 already complete (checked by their sha256) and writes only the missing ones, so an interrupted
@@ -49,6 +55,7 @@ from threadpoolctl import threadpool_limits
 
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
+from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
 from service.registry.digest import sha256_file
@@ -201,6 +208,20 @@ def eval_ids(settings: DataSettings) -> np.ndarray:
     return np.flatnonzero(test_split(settings.count, settings.seed) == 1)[: settings.eval_count].astype(np.int64)
 
 
+def needs_target(settings: DataSettings) -> bool:
+    """Whether the set stores clean renders: it has photo-like or cluttered samples."""
+    return settings.photo > 0 or settings.backgrounds > 0
+
+
+def clean_target(graph: CategoryGraph, settings: DataSettings, node: int, kappa: np.ndarray, view: View) -> np.ndarray:
+    """(220, 220) uint8: the ``preprocess`` of a sample's clean render, the picture a sample on
+    white would have had (grey Lambert headlight, the camera of ``view``)."""
+    rec = reconstruct(graph, int(node), np.asarray(kappa, np.float64))
+    width, height = settings.render_size
+    return preprocess(MeshRenderer(trimesh.Trimesh(rec.final, rec.faces, process=False), width=width,
+                                   height=height).render(view))
+
+
 def draw_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) -> list[tuple]:
     """``render_sample`` of each of ``ids``, drawn like a data set written with ``settings`` on
     ``graph`` (its displacement prior and node distances made once); the export-time calibrations'
@@ -247,6 +268,7 @@ def _write_shard(job: tuple[str, int]) -> dict:
     graph, prior, settings, out, split, distances = (
         _STATE[k] for k in ("graph", "prior", "settings", "out", "split", "distances"))
     ids = _shard_ids(settings, part, shard)
+    targets = part == "main" and needs_target(settings)
     if part != "main":
         settings = split_settings(settings, part)
     n, K = len(ids), graph.n_nodes
@@ -260,26 +282,63 @@ def _write_shard(job: tuple[str, int]) -> dict:
             index[j], kappa[j], images[j], v, background[j] = render_sample(graph, prior, settings, int(sid), distances,
                                                                             as_served=part == "photo")
             views[j] = (v.azimuth, v.elevation, v.distance, v.fov)
-    path = out / shard_name(shard, None if part == "main" else part)
-    fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=out)
+        arrays = {"images": images, "index": index, "kappa": kappa, "view": views, "sample_id": ids.astype(np.int64),
+                  "split": split[ids], "background": background}
+        if targets:
+            arrays["target"] = _targets(graph, settings, arrays)
+    return _save_shard(out / shard_name(shard, None if part == "main" else part), arrays) | {"part": part,
+                                                                                               "shard": shard}
+
+
+def _targets(graph: CategoryGraph, settings: DataSettings, arrays: dict) -> np.ndarray:
+    """The clean renders of a shard's samples: the image itself for a sample on white."""
+    target = arrays["images"].copy()
+    for j in np.flatnonzero(arrays["background"] != 0):
+        target[j] = clean_target(graph, settings, arrays["index"][j], arrays["kappa"][j],
+                                 View(*(float(v) for v in arrays["view"][j])))
+    return target
+
+
+def _add_targets(job: tuple[str, int]) -> dict:
+    """A complete shard written without clean renders, written again with them."""
+    _, shard = job
+    graph, settings, out = (_STATE[k] for k in ("graph", "settings", "out"))
+    path = out / shard_name(shard)
+    with np.load(path, allow_pickle=False) as z:
+        arrays = {k: z[k] for k in z.files}
+    with threadpool_limits(1):
+        arrays["target"] = _targets(graph, settings, arrays)
+    return _save_shard(path, arrays) | {"part": "main", "shard": shard}
+
+
+def _save_shard(path: Path, arrays: dict) -> dict:
+    """Write ``arrays`` to ``path`` through a temporary file in the same folder, then rename."""
+    fd, tmp = tempfile.mkstemp(prefix=".shard-", suffix=".npz", dir=path.parent)
     try:
         with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, images=images, index=index, kappa=kappa, view=views, sample_id=ids.astype(np.int64),
-                                split=split[ids], background=background)
+            np.savez_compressed(f, **arrays)
         os.chmod(tmp, 0o644)  # mkstemp makes it private
         os.replace(tmp, path)
     finally:
         Path(tmp).unlink(missing_ok=True)
-    return {"part": part, "shard": shard, "file": path.name, "count": int(n), "sha256": sha256_file(path)}
+    return {"file": path.name, "count": len(arrays["index"]), "sha256": sha256_file(path)}
 
 
-def _complete(path: Path, count: int) -> bool:
-    """Whether ``path`` is a readable shard of ``count`` samples (a damaged one is written again)."""
+def _run_job(job: tuple[str, int, bool]) -> dict:
+    part, shard, only_targets = job
+    return _add_targets((part, shard)) if only_targets else _write_shard((part, shard))
+
+
+def _complete(path: Path, count: int) -> bool | None:
+    """Whether ``path`` is a readable shard of ``count`` samples (a damaged one is written again):
+    True, False, or None for a complete one without clean renders."""
     if not path.exists():
         return False
     try:
         with np.load(path, allow_pickle=False) as z:
-            return len(z["sample_id"]) == count
+            if len(z["sample_id"]) != count:
+                return False
+            return True if "target" in z.files else None
     except Exception:
         return False
 
@@ -318,26 +377,31 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
     jobs = {part: -(-n // settings.shard_size)
             for part, n in (("main", settings.count), *((p, len(eval_ids(settings))) for p in EVAL_SPLITS))}
     done: dict[tuple[str, int], dict] = {}
+    retarget = []
     for part, n_shards in jobs.items():  # resume: keep complete shards of this very set
         for s in range(n_shards):
             p = out / shard_name(s, None if part == "main" else part)
             n = len(_shard_ids(settings, part, s))
-            if _complete(p, n):
+            state = _complete(p, n)
+            if state is None and part == "main" and needs_target(settings):
+                retarget.append((part, s, True))  # written before clean renders: add them
+            elif state is not False:
                 done[part, s] = {"file": p.name, "count": n, "sha256": sha256_file(p)}
                 if progress:
                     progress(n)
-    todo = [(part, s) for part, n_shards in jobs.items() for s in range(n_shards) if (part, s) not in done]
+    todo = retarget + [(part, s, False) for part, n_shards in jobs.items() for s in range(n_shards)
+                       if (part, s) not in done and (part, s, True) not in retarget]
     prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
     _STATE.update(graph=graph, prior=prior, settings=settings, out=out, split=split,
                   distances=node_distances(graph, settings))
     workers = max(1, min(workers or os.cpu_count() or 1, len(todo) or 1))
     try:
         if workers == 1 or len(todo) <= 1:
-            results = map(_write_shard, todo)
+            results = map(_run_job, todo)
             pool = None
         else:
             pool = mp.get_context("fork").Pool(workers)
-            results = pool.imap_unordered(_write_shard, todo)
+            results = pool.imap_unordered(_run_job, todo)
         try:
             for info in results:
                 done[info.pop("part"), info.pop("shard")] = info

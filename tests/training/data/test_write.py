@@ -224,3 +224,28 @@ def test_evaluation_splits_draw_the_test_shapes_again_clean_and_photo_like(datas
     np.testing.assert_array_equal(mp_.images[cut], m.images[rows][cut])
     manifest = json.loads((tmp_path / "mixed" / "manifest.json").read_text())
     assert manifest["eval"]["count"] == 3 and set(manifest["eval"]["splits"]) == {"clean", "photo"}
+
+
+def test_photo_like_sets_store_each_sample_s_clean_render(dataset_dir, graph_path, tmp_path):
+    clean = load_dataset(dataset_dir)
+    assert clean.target is None and clean.clean is clean.images  # a set of clean renders draws itself
+    settings = replace(SMALL, photo=0.5)
+    write_dataset(graph_path, tmp_path / "photo", settings, workers=1)
+    photo = load_dataset(tmp_path / "photo")
+    on_white = photo.background == 0
+    assert on_white.any() and (~on_white).any()
+    np.testing.assert_array_equal(photo.target[on_white], photo.images[on_white])
+    # a photo-like sample's target is the render it would have had on white (labels stored as float32)
+    diff = np.abs(photo.target[~on_white].astype(int) - clean.images[~on_white]).mean(axis=(1, 2))
+    assert diff.max() < 1.0
+    assert np.abs(photo.images[~on_white].astype(int) - photo.target[~on_white]).mean() > 5
+    # shards written before clean renders gain them, their pictures kept
+    for shard in sorted((tmp_path / "photo").glob("shard-*.npz")):
+        with np.load(shard) as z:
+            arrays = {k: z[k] for k in z.files if k != "target"}
+        np.savez_compressed(shard, **arrays)
+    assert load_dataset(tmp_path / "photo").target is None
+    write_dataset(graph_path, tmp_path / "photo", settings, workers=1)
+    again = load_dataset(tmp_path / "photo")
+    np.testing.assert_array_equal(again.images, photo.images)
+    np.testing.assert_array_equal(again.target, photo.target)
