@@ -59,6 +59,7 @@ class RealMesh:
     path: Path
     up: str
     front: str
+    turn: float = 0.0  # degrees about +Y that bring a front between two axes onto ``front`` (up +Y only)
 
 
 def _axis(text: str) -> str | None:
@@ -88,7 +89,12 @@ def read_sources(folder: Path, categories: tuple[str, ...]) -> list[RealMesh]:
             front = "-z" if not long_axis or long_axis.group(1) == "X" else "-x"
         else:
             front = _axis(front_text) or "auto"
-        rows.append(RealMesh(category, folder / rel, up, front))
+        turn = 0.0
+        diagonal = re.match(r"\(([+-]?)X([+-])Z\)/sqrt2", front_text)
+        if diagonal and up == "+y":  # a front between X and Z: turn it onto +X first
+            dx, dz = float(f"{diagonal.group(1) or '+'}1"), float(f"{diagonal.group(2)}1")
+            turn, front = float(np.degrees(np.arctan2(dz, dx))), "+x"
+        rows.append(RealMesh(category, folder / rel, up, front, turn))
     return rows
 
 
@@ -116,6 +122,23 @@ def _reconstruct_all(model, images: np.ndarray) -> list[tuple[np.ndarray, np.nda
     return result
 
 
+def _turned(real: RealMesh) -> Path:
+    """The mesh file, or a temporary copy turned about +Y by ``real.turn`` degrees."""
+    if not real.turn:
+        return real.path
+    import tempfile
+
+    from training.ingest import load_mesh
+
+    mesh = load_mesh(real.path)
+    a = np.radians(real.turn)  # rotate the direction (cos a, 0, sin a) onto +X
+    rot = np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    mesh.vertices = mesh.vertices @ rot.T
+    out = Path(tempfile.mkdtemp(prefix="realcad-")) / f"{real.path.stem}.ply"
+    mesh.export(out)
+    return out
+
+
 def measure(job: tuple[int, RealMesh]) -> dict:
     """Coverage and reconstruction figures of one real mesh."""
     import trimesh
@@ -129,7 +152,7 @@ def measure(job: tuple[int, RealMesh]) -> dict:
     views, roots = _STATE["views"], _STATE["roots"]
     t0 = time.perf_counter()
     with threadpool_limits(1):
-        ingested = ingest_mesh(real.path, up=real.up, front=real.front, budget=2500)
+        ingested = ingest_mesh(_turned(real), up=real.up, front=real.front, budget=2500)
         mesh = ingested.mesh
         row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
                      "vertices": len(mesh.vertices)}
