@@ -229,15 +229,17 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
              "members (median). dist_3D and IoU: the bundle's reconstruction from renders of the real mesh against "
              "the real mesh, clean and photo-like.", "",
              "## Summary", "",
-             "| category | meshes | fit after (mean) | family | ratio | " + " | ".join(
+             "| category | meshes | fit before (mean) | fit after (mean) | family | ratio | " + " | ".join(
                  f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
-             + " |", "|---|---|---|---|---|" + "---|---|" * len(names)]
+             + " |", "|---|---|---|---|---|---|" + "---|---|" * len(names)]
     order = sorted({r["category"] for r in rows})
     for cat in [*order, "mean"]:
         sel = [r for r in rows if cat == "mean" or r["category"] == cat]
         fit_after = float(np.mean([r["fit"]["after"] for r in sel]))
+        fit_before = float(np.mean([r["fit"]["before"] for r in sel]))
         spread = float(np.mean([spreads[c] for c in order])) if cat == "mean" else spreads[cat]
-        cells = [f"**{cat}**" if cat == "mean" else cat, str(len(sel)), f"{fit_after:.4f}", f"{spread:.4f}",
+        cells = [f"**{cat}**" if cat == "mean" else cat, str(len(sel)), f"{fit_before:.4f}", f"{fit_after:.4f}",
+                 f"{spread:.4f}",
                  f"{fit_after / spread:.1f}"]
         for n in names:
             got = [r["bundles"][n] for r in sel if n in r["bundles"]]
@@ -262,6 +264,13 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
                                                     f"{b['clean']['iou']:.3f} / {b['photo']['iou']:.3f}"]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
+
+
+def rewrite(json_path: Path, out: Path, views: int, graphs: Path | None) -> None:
+    """The markdown again from a run's ``--json`` figures."""
+    raw = json.loads(json_path.read_text())
+    roots = sorted({Path(k) for r in raw["rows"] for k in r["bundles"]}, key=str)
+    out.write_text(markdown(raw["rows"], roots, raw["family"], views, graphs))
 
 
 def main() -> None:

@@ -62,7 +62,7 @@ from service.registry.digest import sha256_file
 
 from . import sampler
 from .dataset import EVAL_SPLITS, FORMAT_VERSION, MANIFEST, shard_name
-from .photo import render_photo
+from .photo import DEFAULT_PHOTO, render_photo
 from .render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 #: (elevation low, high) in degrees per category; azimuth is uniform all round everywhere
@@ -424,6 +424,7 @@ def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, worker
                   "test_fraction": TEST_FRACTION},
         "shards": [done["main", s] for s in range(jobs["main"])],
         "settings": asdict(settings),
+        **({"photo_settings": asdict(DEFAULT_PHOTO)} if settings.photo > 0 else {}),
         "seconds": round(time.perf_counter() - t0, 2),
     }
     if settings.eval_count:

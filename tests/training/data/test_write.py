@@ -15,6 +15,7 @@ from service.imaging.decode import decode_image
 from service.imaging.preprocess import preprocess
 from training.data import sampler
 from training.data.dataset import load_dataset
+from training.data.photo import DEFAULT_PHOTO
 from training.data.render import MeshRenderer, View
 from training.data.sheet import sample_sheet
 from training.data.write import DatasetError, DataSettings, node_distances, render_sample, sample_view, write_dataset
@@ -224,6 +225,7 @@ def test_evaluation_splits_draw_the_test_shapes_again_clean_and_photo_like(datas
     np.testing.assert_array_equal(mp_.images[cut], m.images[rows][cut])
     manifest = json.loads((tmp_path / "mixed" / "manifest.json").read_text())
     assert manifest["eval"]["count"] == 3 and set(manifest["eval"]["splits"]) == {"clean", "photo"}
+    assert manifest["photo"] == 0.5 and manifest["photo_settings"]["floor"] == DEFAULT_PHOTO.floor  # the ranges drawn
 
 
 def test_photo_like_sets_store_each_sample_s_clean_render(dataset_dir, graph_path, tmp_path):
