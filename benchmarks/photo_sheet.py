@@ -30,7 +30,8 @@ ROOT = Path(__file__).resolve().parents[1]
 THUMB_W, ROW_H = 180, 135
 
 
-def run(photos: Path, code_root: Path, use_box: bool, max_mp: float) -> list[dict]:
+def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir: Path | None = None,
+        categories: list[str] | None = None) -> list[dict]:
     """One dict a boxed object: image, category, net (220, 220) uint8, vertices, faces, text."""
     sys.path.insert(0, str(code_root))
     sys.path.insert(1, str(ROOT))
@@ -47,6 +48,8 @@ def run(photos: Path, code_root: Path, use_box: bool, max_mp: float) -> list[dic
     rows = []
     for r in csv.DictReader((photos / "boxes.csv").open()):
         path, cat = photos / "images" / r["image"], r["category"]
+        if categories and cat not in categories:
+            continue
         box = tuple(int(r[k]) for k in ("x0", "y0", "x1", "y1"))
         with Image.open(path) as im:
             mp = im.size[0] * im.size[1] / 1e6
@@ -55,7 +58,7 @@ def run(photos: Path, code_root: Path, use_box: bool, max_mp: float) -> list[dic
             rows.append(row | {"text": f"{mp:.1f} MP: left out (over {max_mp:g} MP)"})
             continue
         if cat not in models:
-            models[cat] = load_model(newest_shipped(ROOT / "models", cat), SessionConfig())
+            models[cat] = load_model(newest_shipped(models_dir or ROOT / "models", cat), SessionConfig())
         model = models[cat]
         t0 = time.perf_counter()
         kw = {"box": box} if use_box else {}
@@ -158,10 +161,12 @@ def main() -> None:
     ap.add_argument("--box", action=argparse.BooleanOptionalAction, default=True)
     ap.add_argument("--code-root", type=Path, default=ROOT)
     ap.add_argument("--max-mp", type=float, default=50.0)
+    ap.add_argument("--models", type=Path, default=None, help="bundle root (default: the project's models/)")
+    ap.add_argument("--categories", nargs="+", default=None, help="only these categories' photos")
     ap.add_argument("--dump", type=Path, default=None, help="keep this run's rows here (npz)")
     ap.add_argument("--before", type=Path, default=None, help="rows of an earlier run (--dump) to show beside")
     args = ap.parse_args()
-    rows = run(args.photos, args.code_root, args.box, args.max_mp)
+    rows = run(args.photos, args.code_root, args.box, args.max_mp, args.models, args.categories)
     if args.dump:
         dump(rows, args.dump)
     if args.code_root == ROOT:
