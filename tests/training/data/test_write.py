@@ -251,3 +251,15 @@ def test_photo_like_sets_store_each_sample_s_clean_render(dataset_dir, graph_pat
     again = load_dataset(tmp_path / "photo")
     np.testing.assert_array_equal(again.images, photo.images)
     np.testing.assert_array_equal(again.target, photo.target)
+
+
+def test_data_command_writes_the_evaluation_splits(graph_path, tmp_path, capsys):
+    from training.cli import main
+
+    out = tmp_path / "set"
+    assert main(["data", "--graph", str(graph_path), "--count", "10", "--out", str(out), "--workers", "1",
+                 "--photo", "0.5", "--eval-count", "2"]) == 0
+    assert "evaluation splits clean and photo of 2 each" in capsys.readouterr().out
+    assert len(load_dataset(out, "photo")) == 2 and load_dataset(out).target is not None
+    assert main(["data", "--graph", str(graph_path), "--count", "10", "--out", str(out), "--eval-count", "-1"]) == 2
+    assert "eval_count" in capsys.readouterr().err
