@@ -31,6 +31,7 @@ import argparse
 import json
 import multiprocessing as mp
 import re
+import shutil
 import sys
 import time
 from dataclasses import dataclass
@@ -152,7 +153,12 @@ def measure(job: tuple[int, RealMesh]) -> dict:
     views, roots = _STATE["views"], _STATE["roots"]
     t0 = time.perf_counter()
     with threadpool_limits(1):
-        ingested = ingest_mesh(_turned(real), up=real.up, front=real.front, budget=2500)
+        source = _turned(real)
+        try:
+            ingested = ingest_mesh(source, up=real.up, front=real.front, budget=2500)
+        finally:
+            if source != real.path:  # the turned copy's temporary folder
+                shutil.rmtree(source.parent, ignore_errors=True)
         mesh = ingested.mesh
         row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
                      "vertices": len(mesh.vertices)}
