@@ -48,6 +48,7 @@ from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
+from service.inference.novelty import raw_errors
 from service.registry.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
 from service.registry.digest import sha256_file
 from training import metrics as M
@@ -134,9 +135,9 @@ class OnnxBundle:
         return float(self.node_gains[int(node)])
 
     def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
-        """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) of
-        uint8 images (N, 220, 220)."""
-        out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": []}
+        """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) and
+        silhouette_error (N,) (``service.inference.novelty``) of uint8 images (N, 220, 220)."""
+        out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": [], "silhouette_error": []}
         for start in range(0, len(images), batch_size):
             x = to_network_input(images[start:start + batch_size])
             z = self.sessions["encoder"].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
@@ -146,7 +147,8 @@ class OnnxBundle:
                                               self.mirror))
             if "decoder" in self.sessions:  # the CAE's own error, of the image itself
                 rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z[:len(x)]})[0]
-                out["cae_se"].append(((rec - x) ** 2).reshape(len(x), -1).mean(axis=1))
+                out["cae_se"].append(raw_errors("pixels", x, rec))
+                out["silhouette_error"].append(raw_errors("silhouette", x, rec))
         return {k: np.concatenate(v) for k, v in out.items() if v}
 
 
@@ -227,6 +229,12 @@ def _summarise(test: Dataset, out: dict[str, np.ndarray], predicted: np.ndarray,
     metrics: dict[str, Any] = M.classification_metrics(test.index, predicted)
     if "cae_se" in out:
         metrics["cae_mse"], metrics["cae_mse_source"] = float(out["cae_se"].mean()), "decoder.onnx"
+        # the novelty score's references (service.inference.novelty): each raw error's mean, and
+        # the score (error over mean) that 99 % of these images stay under
+        for kind, errors in (("pixels", out["cae_se"]), ("silhouette", out["silhouette_error"])):
+            mean = float(errors.mean())
+            metrics.setdefault("novelty", {})[kind] = {
+                "mean": mean, "score_p99": float(np.percentile(errors, 99) / mean) if mean > 0 else None}
     kappa_true = test.kappa.astype(np.float64)
     mean, median = measured.mean(axis=0), np.median(measured, axis=0)
     metrics |= {"kappa_mse": float(np.mean((kappa_pred - kappa_true) ** 2)),

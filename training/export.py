@@ -43,6 +43,7 @@ import torch
 from service.errors import Image2MeshError
 from service.geometry.blend import DEFAULT_DP_SCALE, prior_dp_bounds
 from service.geometry.graph import load_graph
+from service.registry.bundle import DEFAULT_NOVELTY_WARNING
 from service.registry.digest import sha256_file
 from training.train import STAGES, load_weights, portable_path, software_versions, write_json
 
@@ -165,6 +166,7 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
               mirror: bool = False, shrink: dict[str, Any] | None = None,
               prior: dict[str, Any] | None = None, calibration: dict[str, Any] | None = None) -> dict[str, Any]:
     data = config["data"]
+    novelty = novelty_section(config, metrics)
     stages = log.get("stages", {})
     return {
         "format_version": FORMAT_VERSION, "category": category, "version": version,
@@ -197,7 +199,22 @@ def _manifest(*, category: str, version: str, K: int, files: dict[str, str], met
         "shrink": shrink or {"node_gains": None, "calibration": None},
         "prior": prior or {},
         "calibration": calibration or {"temperature": 1.0},
+        **({"novelty": novelty} if novelty else {}),
     }
+
+
+def novelty_section(config: dict[str, Any], metrics: dict[str, Any]) -> dict[str, Any] | None:
+    """``manifest.novelty`` (``service.inference.novelty``) from the evaluation's references: the
+    silhouette kind where the autoencoder was trained to draw clean renders of photo-like or
+    cluttered pictures (its pixels differ from such an input's by design); None (the pixels kind
+    over ``cae_mse``, the default) otherwise, or before the evaluation."""
+    data = config["data"]
+    clean = config["train"].get("cae_target") == "clean" and (data.get("photo") or data.get("backgrounds"))
+    reference = metrics.get("novelty", {}).get("silhouette", {}).get("mean")
+    if not clean or not reference:
+        return None
+    return {"kind": "silhouette", "reference": reference, "warning": DEFAULT_NOVELTY_WARNING,
+            "score_p99": metrics["novelty"]["silhouette"]["score_p99"]}
 
 
 def calibrate_confidence(staging: Path, data_dir: Path, graph_path: Path, samples: int) -> dict[str, Any]:

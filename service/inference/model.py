@@ -17,6 +17,7 @@ import onnxruntime as ort
 
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
+from service.inference.novelty import raw_errors
 from service.inference.sessions import SessionConfig, create_session
 from service.registry.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
 from service.registry.digest import sha256_file
@@ -94,15 +95,17 @@ class LoadedModel:
 
     def novelty(self, images: np.ndarray, latent: np.ndarray) -> float | None:
         """How far the first of network images (N, 1, 220, 220) is from the training images: the
-        decoder's reconstruction error of it (mean square, network units) over the synthetic test
-        set's mean (``metrics.cae_mse``); about 1 for an image like the training set's, larger is
-        farther. None without a decoder."""
-        if self.decoder is None or not self.manifest.metrics.cae_mse > 0:
+        decoder's raw error of it (``service.inference.novelty``, of the bundle's ``novelty.kind``)
+        over its reference on the synthetic test set; about 1 for an image like the training
+        set's, larger is farther. None without a decoder or a reference."""
+        spec = self.manifest.novelty
+        reference = spec.reference_for(self.manifest.metrics)
+        if self.decoder is None or reference is None:
             return None
         rec = self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0]
         if rec.shape != images[:1].shape:
             return None
-        return float(np.mean((rec.astype(np.float64) - images[:1]) ** 2) / self.manifest.metrics.cae_mse)
+        return float(raw_errors(spec.kind, images[:1], rec)[0] / reference)
 
     @property
     def mirror(self) -> bool:

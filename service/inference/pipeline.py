@@ -42,16 +42,15 @@ from service.imaging.decode import WORK_SIDE, Photo, decode_photo
 from service.imaging.hints import decode_mask, work_box
 from service.imaging.preprocess import preprocess, to_network_input
 from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
+from service.registry.bundle import DEFAULT_NOVELTY_WARNING
 
 MeshFormat = Literal["glb", "obj", "json"]
 MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")
 MEDIA_TYPES: dict[str, str] = {"glb": "model/gltf-binary", "obj": "model/obj", "json": "application/json"}
 STAGES = ("decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "geometry", "export")
-#: an input whose novelty (``LoadedModel.novelty``) is above this gets a warning: the autoencoder
-#: reconstructs it this many times worse than the synthetic test images on average. Renders of the
-#: built-in models score about 1, photos cut out well 2-6, photos with clutter left in more
-#: (benchmarks/bench_cutout.py prints the spread on the photo set)
-NOVELTY_WARNING = 4.0
+#: an input whose novelty (``LoadedModel.novelty``) is above this gets a warning, unless its bundle
+#: names another threshold (``manifest.novelty.warning``)
+NOVELTY_WARNING = DEFAULT_NOVELTY_WARNING
 
 
 @dataclass(frozen=True)
@@ -120,11 +119,11 @@ def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, 
     return remove_background(photo.gray, background, params, colour=photo.rgb, box=box)
 
 
-def warnings(cutout: Cutout, novelty: float | None) -> list[str]:
+def warnings(cutout: Cutout, novelty: float | None, threshold: float = NOVELTY_WARNING) -> list[str]:
     """The answer's warnings: a failed cut-out, an input unlike the training images."""
     out = [cutout.warning] if cutout.warning else []
-    if novelty is not None and novelty > NOVELTY_WARNING:
-        out.append(f"novelty: the input is far from the training images ({novelty:.1f} > {NOVELTY_WARNING:g}); "
+    if novelty is not None and novelty > threshold:
+        out.append(f"novelty: the input is far from the training images ({novelty:.1f} > {threshold:g}); "
                    "the template and shape may be wrong")
     return out
 
@@ -168,7 +167,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
                              timings_ms=watch.timings_ms,
                              cutout={"method": cutout.method, "box": shown, "fraction": round(cutout.fraction, 4)},
-                             warnings=warnings(cutout, novelty), kappa=projected, novelty=novelty)
+                             warnings=warnings(cutout, novelty, model.manifest.novelty.warning), kappa=projected,
+                             novelty=novelty)
 
 
 def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:

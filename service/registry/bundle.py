@@ -139,6 +139,35 @@ class CalibrationSpec(_Open):
     temperature: float = Field(default=1.0, gt=0, le=1000)
 
 
+#: the novelty warning threshold of a bundle that names none: with kind pixels the autoencoder
+#: reconstructs the input this many times worse than the synthetic test images on average. Renders
+#: of the built-in models score about 1, photos cut out well 2-6, photos with clutter left in more
+#: (benchmarks/bench_cutout.py prints the spread on the photo set)
+DEFAULT_NOVELTY_WARNING = 4.0
+
+
+class NoveltySpec(_Open):
+    """The input-novelty score (``service.inference.novelty``): the decoder's raw error of the
+    input of this ``kind`` over ``reference`` (its mean on the synthetic test images; absent: the
+    metrics' ``cae_mse``, for kind ``pixels`` only), warned about above ``warning``. Absent
+    (older bundles): pixels, ``cae_mse``, 4."""
+
+    kind: Literal["pixels", "silhouette"] = "pixels"  # service.inference.novelty.NOVELTY_KINDS
+    reference: float | None = Field(default=None, gt=0)
+    warning: float = Field(default=DEFAULT_NOVELTY_WARNING, gt=0)
+
+    @model_validator(mode="after")
+    def _reference(self) -> NoveltySpec:
+        if self.kind != "pixels" and self.reference is None:
+            raise ValueError(f"novelty: kind {self.kind} needs a reference")
+        return self
+
+    def reference_for(self, metrics: Metrics) -> float | None:
+        """The reference the raw error is divided by (None: no usable one)."""
+        ref = self.reference if self.reference is not None else metrics.cae_mse
+        return ref if ref > 0 else None
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
@@ -163,6 +192,7 @@ class BundleManifest(_Open):
     shrink: ShrinkSpec = Field(default_factory=ShrinkSpec)  # optional: absent means no node shrink
     prior: PriorSpec = Field(default_factory=PriorSpec)  # optional: absent means bounds from the graph
     calibration: CalibrationSpec = Field(default_factory=CalibrationSpec)  # optional: absent means T = 1
+    novelty: NoveltySpec = Field(default_factory=NoveltySpec)  # optional: absent means pixels over cae_mse
 
     @field_validator("category", "version")
     @classmethod

@@ -11,7 +11,7 @@ import learning_support as S  # noqa: E402
 
 from service.geometry.graph import load_graph  # noqa: E402
 from training.evaluate import EvalSettings  # noqa: E402
-from training.export import ExportError, export_bundle, write_onnx_files  # noqa: E402
+from training.export import ExportError, export_bundle, novelty_section, write_onnx_files  # noqa: E402
 from training.nets.latent_norm import LatentStandardizer  # noqa: E402
 from training.train import load_weights  # noqa: E402
 
@@ -209,3 +209,15 @@ def test_quantize_can_keep_the_classifier_float32(tmp_path):
     assert opts["quantized_heads"] == ["regressor"] and opts["relative_change"]["accuracy"] == 0
     with pytest.raises(ExportError, match="quantized heads"):
         export_bundle(plain, tmp_path, version="none", quantize=True, quantized_heads=("decoder",), progress=False)
+
+
+@pytest.mark.parametrize("target, photo, kind", [("clean", 0.25, "silhouette"), ("input", 0.25, None),
+                                                 ("clean", 0, None)])
+def test_novelty_by_silhouette_only_for_an_autoencoder_that_drew_clean_renders_of_photos(target, photo, kind):
+    config = {"train": {"cae_target": target}, "data": {"photo": photo}}
+    metrics = {"novelty": {"silhouette": {"mean": 0.05, "score_p99": 3.5}, "pixels": {"mean": 0.1, "score_p99": 2}}}
+    section = novelty_section(config, metrics)
+    assert (section and section["kind"]) == kind
+    if kind:
+        assert section["reference"] == 0.05
+    assert novelty_section(config, {}) is None  # before the evaluation

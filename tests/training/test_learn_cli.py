@@ -69,7 +69,11 @@ def test_build_runs_the_whole_pipeline(tmp_path, capsys):
     data = json.loads((out / "data" / "manifest.json").read_text())
     assert data["photo"] == 0.2 and data["eval"]["count"] == 9
     assert "## The test splits" in report and report.count("| photo-like |") == 3  # ours, then two bundles
-    assert json.loads((bundle / "manifest.json").read_text())["metrics"]["splits"]["photo"]["n_test"] == 9
+    manifest = json.loads((bundle / "manifest.json").read_text())
+    assert manifest["metrics"]["splits"]["photo"]["n_test"] == 9
+    # the autoencoder drew clean renders (fast's cae_target): novelty by silhouette, over its test mean
+    assert manifest["novelty"]["kind"] == "silhouette"
+    assert manifest["novelty"]["reference"] == manifest["metrics"]["novelty"]["silhouette"]["mean"] > 0
     checker = S.check_bundle_module()
     if checker is not None:
         assert checker.check(bundle) == []

@@ -9,10 +9,13 @@ import onnx
 import pytest
 from onnx import TensorProto, helper
 
+from service.errors import InvalidBundle
 from service.imaging.preprocess import preprocess, to_network_input
 from service.inference.model import load_model
+from service.inference.novelty import raw_errors
 from service.inference.pipeline import NOVELTY_WARNING, ImageLimits, reconstruct_image, result_json
 from service.inference.sessions import SessionConfig
+from service.registry.bundle import read_manifest
 from tests.service.helpers import drawn_gray, encode
 
 LIMITS = ImageLimits(max_bytes=1 << 26, max_pixels=1 << 26)
@@ -77,3 +80,50 @@ def test_the_api_sends_the_novelty_header(client_for, settings, model, tmp_path)
                files={"image": ("x.png", encode(drawn_gray()), "image/png")})
     assert r.status_code == 200, r.text
     assert float(r.headers["x-input-novelty"]) == pytest.approx(r.json()["novelty"], abs=1e-4)
+
+
+def test_raw_errors_of_each_kind():
+    white = np.ones((1, 1, 4, 4))
+    x = white.copy()
+    x[0, 0, :2] = -1.0  # the top half black: 8 object pixels
+    r = white.copy()
+    r[0, 0, 1:3] = 0.5  # a grey band half over it: 4 shared, 12 in the union
+    assert raw_errors("pixels", x, r)[0] == pytest.approx(((2 ** 2) * 4 + (1.5 ** 2) * 4 + 0.5 ** 2 * 4) / 16)
+    assert raw_errors("silhouette", x, r)[0] == pytest.approx(1 - 4 / 12)
+    assert raw_errors("silhouette", white, white)[0] == 0.0  # no object in either: nothing disagrees
+    with pytest.raises(ValueError, match="unknown novelty kind"):
+        raw_errors("colour", x, r)
+
+
+def with_novelty(src, dst, section):
+    """A copy of bundle ``src`` whose manifest carries ``section`` as its novelty spec."""
+    shutil.copytree(src, dst)
+    manifest = json.loads((dst / "manifest.json").read_text())
+    manifest["novelty"] = section
+    (dst / "manifest.json").write_text(json.dumps(manifest))
+    return dst
+
+
+def test_a_silhouette_bundle_scores_the_silhouettes_and_warns_at_its_own_threshold(model, tmp_path):
+    gray = drawn_gray()
+    x = to_network_input(preprocess(gray))
+    rec = model.decoder.run(None, {"latent": model.encoder.run(None, {"image": x})[0]})[0]
+    raw = raw_errors("silhouette", x, rec)[0]
+    assert 0 < raw <= 1
+    for warning, warned in ((raw / 0.01 * 0.5, True), (raw / 0.01 * 2, False)):
+        folder = with_novelty(model.path, tmp_path / f"w{warning:.0f}", {"kind": "silhouette", "reference": 0.01,
+                                                                          "warning": warning})
+        m = load_model(folder, SessionConfig())
+        result = reconstruct_image(m, encode(gray), background="none", limits=LIMITS)
+        assert result.novelty == pytest.approx(raw / 0.01, rel=1e-5)
+        assert any(w.startswith("novelty:") for w in result.warnings) == warned
+
+
+@pytest.mark.parametrize("section, message", [({"kind": "silhouette"}, "needs a reference"),
+                                              ({"kind": "colour", "reference": 1.0}, "kind"),
+                                              ({"reference": -1.0}, "reference"),
+                                              ({"warning": 0}, "warning")])
+def test_a_wrong_novelty_section_is_refused(model, tmp_path, section, message):
+    folder = with_novelty(model.path, tmp_path / "bad", section)
+    with pytest.raises(InvalidBundle, match=message):
+        read_manifest(folder)
