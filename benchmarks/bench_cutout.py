@@ -45,8 +45,8 @@ from service.inference.model import load_model  # noqa: E402
 from service.inference.pipeline import ImageLimits, export_result, reconstruct_image  # noqa: E402
 from service.inference.sessions import SessionConfig  # noqa: E402
 from service.registry.bundle import newest_shipped  # noqa: E402
-from training.data.render import MeshRenderer  # noqa: E402
 from training.data.write import random_background, sample_view  # noqa: E402
+from training.render import MeshRenderer  # noqa: E402
 
 CATEGORIES = ("car", "bicycle", "motorbike", "aeroplane", "bus", "chair", "diningtable", "sofa")
 INITS = ("inset", "contrast", "box")

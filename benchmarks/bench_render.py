@@ -1,4 +1,4 @@
-"""Rendering speed of training.data.render at the paper's 256 x 192 on a ~5k-face mesh.
+"""Rendering speed of training.render at the paper's 256 x 192 on a ~5k-face mesh.
 
 With the project installed (``pip install -e .``): ``python benchmarks/bench_render.py
 [--repeats N]``. Prints the median milliseconds per image and images per second with the mesh
@@ -16,7 +16,7 @@ from collections.abc import Callable
 import numpy as np
 import trimesh
 
-from training.data.render import MeshRenderer, View
+from training.render import MeshRenderer, View
 
 
 def bench_mesh() -> trimesh.Trimesh:

@@ -15,9 +15,9 @@ import time
 import numpy as np
 import torch
 
-from training.engine import autoencoder_loss, train_autoencoder_epoch, train_head_epoch
-from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor
-from training.train import PRESETS
+from training.learn.engine import autoencoder_loss, train_autoencoder_epoch, train_head_epoch
+from training.learn.nets import build_cae, build_classifier, build_classifier_loss, build_regressor
+from training.learn.train import PRESETS
 
 
 def main() -> None:

@@ -99,7 +99,7 @@ def load(path: Path) -> list[dict]:
 def _views(r: dict) -> list[Image.Image]:
     import trimesh
 
-    from training.data.render import MeshRenderer, View
+    from training.render import MeshRenderer, View
 
     if "vertices" not in r:
         return []

@@ -46,7 +46,7 @@ from service.geometry.graph import load_graph  # noqa: E402
 from service.geometry.reconstruct import reconstruct  # noqa: E402
 from service.imaging.preprocess import preprocess  # noqa: E402
 from service.registry.bundle import newest_shipped  # noqa: E402
-from training import metrics as M  # noqa: E402
+from training.evaluation import metrics as M  # noqa: E402
 from training.graph import fit  # noqa: E402
 
 CATEGORIES = ("aeroplane", "bicycle", "bus", "car", "chair", "diningtable", "motorbike", "sofa")
@@ -104,7 +104,7 @@ _STATE: dict = {}
 
 
 def _bundle(root: Path | None, category: str):
-    from training.evaluate import OnnxBundle
+    from training.evaluation.evaluate import OnnxBundle
 
     key = (str(root), category)
     if key not in _STATE.setdefault("bundles", {}):
@@ -145,9 +145,9 @@ def measure(job: tuple[int, RealMesh]) -> dict:
     import trimesh
     from threadpoolctl import threadpool_limits
 
-    from training.data.render import MeshRenderer
     from training.data.write import photo_input, sample_view
     from training.ingest import ingest_mesh
+    from training.render import MeshRenderer
 
     k, real = job
     views, roots = _STATE["views"], _STATE["roots"]

@@ -1,6 +1,6 @@
 """The service's sub-commands of ``image2mesh`` (DESIGN section 5): serve, reconstruct, push, openapi.
 
-``training/cli.py`` registers them with ``add_commands(subparsers)``; each imports what it runs
+``training/cli/__init__.py`` registers them with ``add_commands(subparsers)``; each imports what it runs
 when it runs. Settings come from the environment (``IMAGE2MESH_*``, see ``service.settings``).
 """
 from __future__ import annotations

@@ -26,7 +26,7 @@ above, g = 0 the FFD alone, and every g stays convex. The regressor is trained b
 alphas are near the conditional mean: spread over all of Omega_c, where a real shape has a few
 neighbours. Blending by them in full pulls thin parts (a bicycle's tubes) towards the average of
 several neighbours, between positions none of them has. Export picks g per bundle on fresh
-synthetic samples (``training.export``): on 120 bicycle test samples g = 0.5 gave IoU 0.876
+synthetic samples (``training.learn.export``): on 120 bicycle test samples g = 0.5 gave IoU 0.876
 against 0.870 at g = 1 and 0.872 for the FFD alone.
 
 Node shrink (beyond the paper; a bundle's ``manifest.shrink.node_gains``, default all 1). Before
@@ -38,7 +38,7 @@ is dense every deformation crosses into another node's territory and nearly all 
 are bare: on the built-in bus set 37 % of the samples have dP = 0, all of them from 11 of the 30
 nodes. A regressor trained by MSE still predicts some deformation for them, which moves the
 template away from the ground truth. Export fits s_c per node on fresh samples
-(``training.node_gains``): on 250 further fresh bus samples IoU went from 0.9437 (template and
+(``training.learn.node_gains``): on 250 further fresh bus samples IoU went from 0.9437 (template and
 full method alike) to 0.9516, dist_3D from 0.00462 to 0.00411.
 
 Projection onto the prior (``project_kappa``). The synthetic set draws dP per coordinate within

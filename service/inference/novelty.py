@@ -6,7 +6,7 @@ and the decoder's drawing of its latent:
 - ``pixels``: the mean square difference (the paper's CAE loss). Right for a decoder trained to
   redraw its input.
 - ``silhouette``: 1 - IoU of the object's silhouettes, each the pixels darker than
-  ``SILHOUETTE_LEVEL``. A decoder trained on clean-render targets (``training.train``
+  ``SILHOUETTE_LEVEL``. A decoder trained on clean-render targets (``training.learn.train``
   ``cae_target="clean"``) draws the object grey on white whatever the photo's colours, so its
   pixels differ from a photo's by design, while the silhouette it draws still has to match the
   cut-out's: an image the autoencoder does not understand gets a shape that does not fit.

@@ -134,7 +134,7 @@ class PriorSpec(_Open):
 
 class CalibrationSpec(_Open):
     """The classifier's calibration: ``template_confidence`` is ``softmax(logits / temperature)`` of
-    the selected node (``training.calibration``); absent: temperature 1, the raw softmax."""
+    the selected node (``training.learn.calibration``); absent: temperature 1, the raw softmax."""
 
     temperature: float = Field(default=1.0, gt=0, le=1000)
 

@@ -67,14 +67,14 @@ def tiny_data() -> Path:
 
 
 def tiny_config(**overrides):
-    from training.train import preset
+    from training.learn.train import preset
 
     return preset("fast", **(TINY | overrides))
 
 
 @functools.cache
 def tiny_run() -> Path:
-    from training.train import train
+    from training.learn.train import train
 
     out = ROOT / "run"
     train(tiny_data(), out, tiny_config(), graph=tiny_graph(), progress=False)
@@ -83,8 +83,8 @@ def tiny_run() -> Path:
 
 @functools.cache
 def tiny_bundle() -> Path:
-    from training.evaluate import EvalSettings
-    from training.export import export_bundle
+    from training.evaluation.evaluate import EvalSettings
+    from training.learn.export import export_bundle
 
     bundle, _ = export_bundle(tiny_run(), ROOT / "models", version="0.0.1-test",
                               settings=EvalSettings(n_points=2000, confidence_samples=40), progress=False)

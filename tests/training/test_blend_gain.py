@@ -8,11 +8,11 @@ pytest.importorskip("onnxruntime")
 
 import learning_support as S  # noqa: E402
 
-from training.blend_gain import FIRST_ID, GAINS, calibrate  # noqa: E402
 from training.data.dataset import load_dataset  # noqa: E402
 from training.data.write import DataSettings, settings_from_manifest  # noqa: E402
-from training.evaluate import EvalSettings  # noqa: E402
-from training.export import ExportError, export_bundle  # noqa: E402
+from training.evaluation.evaluate import EvalSettings  # noqa: E402
+from training.learn.blend_gain import FIRST_ID, GAINS, calibrate  # noqa: E402
+from training.learn.export import ExportError, export_bundle  # noqa: E402
 
 
 def test_data_settings_come_back_from_the_manifest():

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from training.calibration import expected_calibration_error, fit_temperature, nll, softmax
+from training.learn.calibration import expected_calibration_error, fit_temperature, nll, softmax
 
 
 def overconfident(n: int = 4000, k: int = 10, t_true: float = 3.0, seed: int = 0):
@@ -41,8 +41,8 @@ def test_recalibrate_writes_a_new_version_the_service_reads(tmp_path):
     from service.inference.model import load_model
     from service.inference.sessions import SessionConfig
     from service.registry.bundle import read_manifest
-    from training.calibration import recalibrate
     from training.data.write import settings_from_manifest
+    from training.learn.calibration import recalibrate
 
     settings = settings_from_manifest(json.loads((S.tiny_data() / "manifest.json").read_text()))
     src = S.tiny_bundle()
@@ -54,7 +54,7 @@ def test_recalibrate_writes_a_new_version_the_service_reads(tmp_path):
     assert set(cal["ece"]) == {"before", "after"} and cal["projection"]["samples"] > 0
     model = load_model(out, SessionConfig())
     assert model.manifest.calibration.temperature == pytest.approx(cal["temperature"])
-    from training.evaluate import calibration_section
+    from training.evaluation.evaluate import calibration_section
 
     section = "\n".join(calibration_section(json.loads((out / "manifest.json").read_text())))
     assert "## Confidence and the prior" in section and f"{cal['ece']['after']:.4f}" in section

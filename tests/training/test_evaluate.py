@@ -7,7 +7,7 @@ pytest.importorskip("torch")  # the tiny bundle is trained here first
 
 import learning_support as S  # noqa: E402
 
-from training.evaluate import (  # noqa: E402
+from training.evaluation.evaluate import (  # noqa: E402
     PAPER_TABLE1,
     EvalSettings,
     EvaluationError,
@@ -90,7 +90,7 @@ def with_splits(tmp_path_factory):
     import shutil
 
     from training.data.write import DataSettings, write_dataset
-    from training.evaluate import evaluate_splits
+    from training.evaluation.evaluate import evaluate_splits
 
     data = tmp_path_factory.mktemp("splits") / "data"
     shutil.copytree(S.tiny_data(), data)

@@ -10,10 +10,10 @@ ort = pytest.importorskip("onnxruntime")
 import learning_support as S  # noqa: E402
 
 from service.geometry.graph import load_graph  # noqa: E402
-from training.evaluate import EvalSettings  # noqa: E402
-from training.export import ExportError, export_bundle, novelty_section, write_onnx_files  # noqa: E402
-from training.nets.latent_norm import LatentStandardizer  # noqa: E402
-from training.train import load_weights  # noqa: E402
+from training.evaluation.evaluate import EvalSettings  # noqa: E402
+from training.learn.export import ExportError, export_bundle, novelty_section, write_onnx_files  # noqa: E402
+from training.learn.nets.latent_norm import LatentStandardizer  # noqa: E402
+from training.learn.train import load_weights  # noqa: E402
 
 K = 3
 #: file -> (input name, input shape, output name, output shape), batch as "N"
@@ -128,8 +128,8 @@ def test_an_unchanged_bundle_exports_again_with_size_options(tmp_path):
 def test_int8_weights_round_only_the_weights(tmp_path):
     import onnx
 
-    from training.export import export_onnx, int8_weights
-    from training.nets import build_regressor
+    from training.learn.export import export_onnx, int8_weights
+    from training.learn.nets import build_regressor
 
     torch.manual_seed(0)
     head = build_regressor(K).eval()
@@ -148,8 +148,8 @@ def test_int8_weights_round_only_the_weights(tmp_path):
 
 
 def test_latent_norm_heads_export_with_parity(tmp_path):
-    from training.export import export_onnx
-    from training.nets import build_classifier
+    from training.learn.export import export_onnx
+    from training.learn.nets import build_classifier
 
     torch.manual_seed(0)
     head = build_classifier(K, latent_norm=True).eval()
@@ -184,7 +184,7 @@ def test_the_services_own_validation_accepts_the_bundle():
 
 def test_a_mirror_bundle_evaluates_the_mean_of_both_views(tmp_path):
     from training.data.dataset import load_dataset
-    from training.evaluate import OnnxBundle
+    from training.evaluation.evaluate import OnnxBundle
 
     mirror = S.tiny_bundle()
     single, evaluation = export_bundle(mirror, tmp_path, version="single", mirror=False,

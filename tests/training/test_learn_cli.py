@@ -6,28 +6,29 @@ pytest.importorskip("torch")
 
 import learning_support as S  # noqa: E402
 
-from training import learn_cli  # noqa: E402
-from training.cli import build_parser, main  # noqa: E402
+from training import build  # noqa: E402
+from training.cli import build as build_cli  # noqa: E402
+from training.cli import build_parser, learn, main, options  # noqa: E402
 
 TINY_TRAINING = ["--cae-epochs", "2", "--classifier-epochs", "4", "--regressor-epochs", "4", "--cae-batch-size", "8",
                  "--head-batch-size", "8", "--finetune-epochs", "2", "--threads", "1", "--no-progress"]
 
 
 def test_names_match_the_training_side():
-    from training.nets.classifier import LOSSES
-    from training.train import PRESETS
+    from training.learn.nets.classifier import LOSSES
+    from training.learn.train import PRESETS
 
-    assert tuple(PRESETS) == learn_cli.PRESET_NAMES == tuple(learn_cli.BUILD_PRESETS)
-    assert LOSSES == learn_cli.CLASSIFIER_LOSSES
+    assert tuple(PRESETS) == options.PRESET_NAMES == tuple(build.BUILD_PRESETS)
+    assert LOSSES == options.CLASSIFIER_LOSSES
 
 
 def test_commands_are_registered():
     parser = build_parser()
     args = parser.parse_args(["build", "car", "--preset", "fast"])
-    assert args.func is learn_cli.cmd_build and args.category == "car"
-    assert parser.parse_args(["evaluate", "b"]).func is learn_cli.cmd_evaluate
-    assert parser.parse_args(["export", "r"]).func is learn_cli.cmd_export
-    assert parser.parse_args(["train", "--data", "d", "--out", "o"]).func is learn_cli.cmd_train
+    assert args.func is build_cli.cmd_build and args.category == "car"
+    assert parser.parse_args(["evaluate", "b"]).func is learn.cmd_evaluate
+    assert parser.parse_args(["export", "r"]).func is learn.cmd_export
+    assert parser.parse_args(["train", "--data", "d", "--out", "o"]).func is learn.cmd_train
 
 
 def test_train_export_evaluate_commands(tmp_path, capsys):
@@ -88,9 +89,9 @@ def test_build_of_an_unknown_category_without_meshes(tmp_path, capsys):
 
 
 def test_export_and_evaluate_measure_as_many_meshes_as_the_build_preset(tmp_path):
-    fast = learn_cli.BUILD_PRESETS["fast"].geometry_limit
-    assert learn_cli._recorded_limit(S.tiny_run()) == fast  # a run's config.json
-    assert learn_cli._recorded_limit(S.tiny_bundle()) == fast  # a bundle's manifest.json
-    assert learn_cli._recorded_limit(tmp_path) is None  # neither: all of them
+    fast = build.BUILD_PRESETS["fast"].geometry_limit
+    assert build.recorded_limit(S.tiny_run()) == fast  # a run's config.json
+    assert build.recorded_limit(S.tiny_bundle()) == fast  # a bundle's manifest.json
+    assert build.recorded_limit(tmp_path) is None  # neither: all of them
     (tmp_path / "manifest.json").write_text(json.dumps({"training": {"preset": "unknown"}}))
-    assert learn_cli._recorded_limit(tmp_path) is None
+    assert build.recorded_limit(tmp_path) is None

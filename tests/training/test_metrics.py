@@ -2,7 +2,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from training import metrics as M
+from training.evaluation import metrics as M
 
 
 def box(size, shift=(0.0, 0.0, 0.0)):

@@ -8,11 +8,11 @@ pytest.importorskip("onnxruntime")
 
 import learning_support as S  # noqa: E402
 
-from training.blend_gain import calibrate as calibrate_blend  # noqa: E402
 from training.data.dataset import load_dataset  # noqa: E402
-from training.evaluate import EvalSettings, EvaluationError, OnnxBundle, evaluate_bundle  # noqa: E402
-from training.export import export_bundle  # noqa: E402
-from training.node_gains import FIRST_ID, MIN_SAMPLES, fit_gains  # noqa: E402
+from training.evaluation.evaluate import EvalSettings, EvaluationError, OnnxBundle, evaluate_bundle  # noqa: E402
+from training.learn.blend_gain import calibrate as calibrate_blend  # noqa: E402
+from training.learn.export import export_bundle  # noqa: E402
+from training.learn.node_gains import FIRST_ID, MIN_SAMPLES, fit_gains  # noqa: E402
 
 
 def test_each_node_gets_the_least_squares_shrinkage_of_its_correct_draws():

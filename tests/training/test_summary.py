@@ -1,7 +1,7 @@
 import json
 
 from training.cli import main
-from training.summary import latest_manifests, summary_markdown
+from training.evaluation.summary import latest_manifests, summary_markdown
 
 
 def _manifest(root, category, version, created, acc, iou, base_iou, dist=0.01, base_dist=0.02):

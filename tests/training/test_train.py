@@ -7,8 +7,9 @@ torch = pytest.importorskip("torch")
 
 import learning_support as S  # noqa: E402
 
-from training import train as T  # noqa: E402
-from training.engine import batches  # noqa: E402
+from training.files import portable_path  # noqa: E402
+from training.learn import train as T  # noqa: E402
+from training.learn.engine import batches  # noqa: E402
 
 SHORT = {"cae_epochs": 2, "classifier_epochs": 3, "regressor_epochs": 3, "finetune_epochs": 2}
 
@@ -168,14 +169,14 @@ def test_without_the_finetune_stage_both_setups_are_the_same(tmp_path):
 def test_recorded_paths_are_relative_below_the_working_directory(tmp_path, monkeypatch):
     (tmp_path / "build" / "data").mkdir(parents=True)
     monkeypatch.chdir(tmp_path)
-    assert T.portable_path("build/data") == "build/data"
-    assert T.portable_path(tmp_path / "build" / "data") == "build/data"
+    assert portable_path("build/data") == "build/data"
+    assert portable_path(tmp_path / "build" / "data") == "build/data"
     outside = tmp_path.parent
-    assert T.portable_path(outside) == str(outside.resolve())
+    assert portable_path(outside) == str(outside.resolve())
 
 
 def test_clipping_bounds_each_step():
-    from training.engine import _optimise
+    from training.learn.engine import _optimise
 
     lin = torch.nn.Linear(4, 1)
     before = torch.cat([p.detach().flatten().clone() for p in lin.parameters()])
@@ -188,7 +189,7 @@ def test_clipping_bounds_each_step():
 
 
 def test_image_batch_mirrors_the_flagged_images_only():
-    from training.engine import image_batch, mirrored
+    from training.learn.engine import image_batch, mirrored
 
     images = torch.randint(0, 256, (4, 220, 220), generator=torch.Generator().manual_seed(0)).to(torch.uint8).numpy()
     idx = torch.tensor([2, 0, 3])
@@ -202,7 +203,7 @@ def test_image_batch_mirrors_the_flagged_images_only():
 
 def test_mirror_augmentation_fits_the_heads_on_both_views(tmp_path):
     from training.data.dataset import load_dataset
-    from training.engine import encode, mirrored
+    from training.learn.engine import encode, mirrored
 
     data = S.tiny_data()
     config = S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1, finetune_epochs=0,
@@ -219,8 +220,8 @@ def test_mirror_augmentation_fits_the_heads_on_both_views(tmp_path):
 
 
 def test_the_autoencoder_draws_the_clean_renders_of_photo_like_samples():
-    from training.engine import autoencoder_loss, train_autoencoder_epoch
-    from training.nets import build_cae
+    from training.learn.engine import autoencoder_loss, train_autoencoder_epoch
+    from training.learn.nets import build_cae
 
     rng = np.random.default_rng(0)
     images = rng.integers(0, 256, (6, 220, 220), dtype=np.uint8)

@@ -3,7 +3,7 @@
 The paper's training images are grey Lambert renders with a headlight on white, so their grey
 levels encode the surface normal alone; a photo has colours, textures, highlights, several lights,
 a background and a camera. ``render_photo`` draws all of that at random per sample, from the
-sample's own generator, on the same embree ray caster as ``training.data.render``:
+sample's own generator, on the same embree ray caster as ``training.render``:
 
 - appearance: 1-4 colour regions (the faces nearest to random seed points, mirror-symmetric
   across X = 0), each a random base colour times a procedural texture of the 3-D hit point
@@ -32,7 +32,7 @@ import numpy as np
 import trimesh
 from PIL import Image
 
-from .render import MeshRenderer, View, _pixel_directions
+from training.render import MeshRenderer, View, _pixel_directions
 
 
 @dataclass(frozen=True)

@@ -237,7 +237,7 @@ def sample_labelled(graph: CategoryGraph, prior: DisplacementPrior, settings: Sa
         if np.abs(kappa - bare).max() < 1e-3:
             # the node itself: even a nearly bare draw is not nearer to c by the margin, so c has a
             # near-duplicate at the resolution of label_points (11 of the 30 built-in bus nodes: 37 % of
-            # that set's samples end here, which is what training.node_gains answers)
+            # that set's samples end here, which is what training.learn.node_gains answers)
             kappa = bare
             rec = reconstruct(graph, node, kappa)
             break

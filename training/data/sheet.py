@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from training.shapes.sheet import image_sheet
+from training.sheets import image_sheet
 
 from .dataset import load_dataset
 

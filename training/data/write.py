@@ -59,11 +59,11 @@ from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
 from service.registry.digest import sha256_file
+from training.render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 from . import sampler
 from .dataset import EVAL_SPLITS, FORMAT_VERSION, MANIFEST, shard_name
 from .photo import DEFAULT_PHOTO, render_photo
-from .render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 #: (elevation low, high) in degrees per category; azimuth is uniform all round everywhere
 VIEW_RANGES: dict[str, tuple[float, float]] = {

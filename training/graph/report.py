@@ -72,7 +72,7 @@ def plot_graph(graph: CategoryGraph, path: Path, thumb: int = 96) -> Path:
     from matplotlib.offsetbox import AnnotationBbox, OffsetImage
 
     from service.imaging.preprocess import preprocess
-    from training.data.render import View, render
+    from training.render import View, render
 
     pos = _layout(graph)
     fig, ax = plt.subplots(figsize=(12, 12), dpi=100)

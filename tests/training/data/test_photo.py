@@ -9,8 +9,8 @@ import trimesh
 
 from training.data.dataset import load_dataset
 from training.data.photo import DEFAULT_PHOTO, PhotoSettings, region_of_faces, render_photo
-from training.data.render import MeshRenderer, View
 from training.data.write import DataSettings, write_dataset
+from training.render import MeshRenderer, View
 
 VIEW = View(azimuth=35.0, elevation=20.0)
 QUIET = PhotoSettings(roll=0.0, fov=(30.0, 30.0), truncate=0.0, occlude=0.0, blur=(0.0, 0.0), noise=(0.0, 0.0),

@@ -3,7 +3,7 @@ import pytest
 import trimesh
 from trimesh.ray.ray_pyembree import RayMeshIntersector
 
-from training.data.render import (
+from training.render import (
     DEFAULT_HEIGHT,
     DEFAULT_WIDTH,
     THREE_QUARTER,

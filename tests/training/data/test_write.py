@@ -16,9 +16,9 @@ from service.imaging.preprocess import preprocess
 from training.data import sampler
 from training.data.dataset import load_dataset
 from training.data.photo import DEFAULT_PHOTO
-from training.data.render import MeshRenderer, View
 from training.data.sheet import sample_sheet
 from training.data.write import DatasetError, DataSettings, node_distances, render_sample, sample_view, write_dataset
+from training.render import MeshRenderer, View
 
 SMALL = DataSettings(count=24, seed=5, shard_size=10)
 
@@ -175,7 +175,8 @@ def test_random_backgrounds_are_cut_out_by_grabcut(graph_path, tmp_path):
 
 
 def test_data_command_takes_a_label_margin(graph_path, tmp_path, capsys):
-    from training.cli import LABEL_MARGIN, build_parser, main
+    from training.cli import build_parser, main
+    from training.cli.options import LABEL_MARGIN
 
     assert LABEL_MARGIN == sampler.SamplerSettings().label_margin
     out = tmp_path / "set"

@@ -2,7 +2,7 @@ import pytest
 
 torch = pytest.importorskip("torch")
 
-from training.nets import (  # noqa: E402
+from training.learn.nets import (  # noqa: E402
     LATENT_SIZE,
     LatentStandardizer,
     build_cae,
@@ -90,7 +90,7 @@ def test_latent_norm_option_standardises_inside_the_head():
 
 
 def test_target_norm_learns_in_standard_units_and_returns_raw_kappa():
-    from training.nets import build_regressor_loss
+    from training.learn.nets import build_regressor_loss
 
     torch.manual_seed(0)
     kappa = torch.cat([0.01 * torch.randn(50, 96), torch.rand(50, 4)], dim=1)  # tiny dP, large alphas

@@ -4,7 +4,8 @@ import trimesh
 from PIL import Image
 
 from training.shapes import parts
-from training.shapes.sheet import LABEL_HEIGHT, contact_sheet
+from training.shapes.sheet import contact_sheet
+from training.sheets import LABEL_HEIGHT
 
 
 @pytest.fixture(scope="module")

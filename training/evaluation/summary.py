@@ -56,7 +56,9 @@ def _met(ok: bool) -> str:
 
 
 def summary_markdown(manifests: dict[str, dict[str, Any]]) -> str:
-    from training.evaluate import PAPER_TABLE1  # (CAE MSE, t, Acc %, Prec, Rec, t, Params MSE, t, dist_3D, IoU)
+    from training.evaluation.evaluate import (
+        PAPER_TABLE1,  # (CAE MSE, t, Acc %, Prec, Rec, t, Params MSE, t, dist_3D, IoU)
+    )
 
     order = [c for c in PAPER_CATEGORIES if c in manifests] + sorted(set(manifests) - set(PAPER_CATEGORIES))
     lines = ["| category | version | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D full / template / +FFD "

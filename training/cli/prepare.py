@@ -1,25 +1,12 @@
-"""The ``image2mesh`` console script (DESIGN section 5).
-
-Sub-commands import what they need when they run, so ``--help`` is instant and the service side
-never pulls in the training stack.
-"""
+"""``image2mesh shapes | graph | data`` (DESIGN section 5): the built-in models, a category graph
+and a synthetic training set; each parses its options and calls its stage."""
 from __future__ import annotations
 
 import argparse
-import json
-import logging
 import sys
 from pathlib import Path
 
-from service.errors import GraphError, Image2MeshError
-
-log = logging.getLogger("image2mesh")
-
-
-def _progress_bar(desc: str, total: int):
-    from tqdm import tqdm
-
-    return tqdm(total=total, desc=desc, unit="node", file=sys.stderr, dynamic_ncols=True)
+from training.cli.options import LABEL_MARGIN, LABEL_MARGIN_HELP, axis, label_margin, progress_bar
 
 
 def cmd_shapes(args: argparse.Namespace) -> int:
@@ -37,14 +24,12 @@ def cmd_shapes(args: argparse.Namespace) -> int:
 
 
 def cmd_graph(args: argparse.Namespace) -> int:
-    from service.geometry.graph import save_graph
-    from training.graph.build import GraphSettings, InputMesh, build_graph
+    from training.graph.build import GraphSettings
     from training.graph.fit import FitSettings
-    from training.graph.report import format_summary, graph_summary, plot_graph
-    from training.ingest import ingest_folder
+    from training.graph.folder import graph_folder
+    from training.graph.report import format_summary
 
     out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
     meshes_dir: Path = args.meshes
     if meshes_dir is None:
         from training.shapes import write_shapes
@@ -52,23 +37,18 @@ def cmd_graph(args: argparse.Namespace) -> int:
         meshes_dir = out / "meshes"
         write_shapes(args.category, meshes_dir, count=args.count, seed=args.seed)
         print(f"built-in {args.category} models written to {meshes_dir}", file=sys.stderr)
-    ingested = ingest_folder(meshes_dir, up=args.up, front=args.front, budget=args.vertices,
-                             skip_bad=args.skip_bad)
-    meshes = [InputMesh(m.name, m.mesh.vertices, m.mesh.faces) for m in ingested]
     fit_settings = FitSettings(iterations=args.iterations, n_source_samples=args.samples,
                                n_target_samples=args.samples, n_eval=args.samples, seed=args.seed)
     settings = GraphSettings(fit=fit_settings, edge_quantile=args.edge_quantile, min_degree=args.min_degree,
                              max_degree=args.max_degree)
-    with _progress_bar(f"fitting {len(meshes)} x {len(meshes) - 1} pairs", len(meshes)) as bar:
-        graph = build_graph(args.category, meshes, settings, workers=args.workers,
-                            progress=lambda done, total: bar.update(1))
-    save_graph(graph, out / "graph.npz")
-    summary = graph_summary(graph)
-    tmp = out / ".graph.json.tmp"
-    tmp.write_text(json.dumps(summary, indent=2) + "\n")
-    tmp.replace(out / "graph.json")
-    if not args.no_plot:
-        plot_graph(graph, out / "graph.png")
+    with progress_bar("fitting each model onto the others", 0) as bar:
+        def advance(done: int, total: int) -> None:  # the total is known once the meshes are ingested
+            bar.total = total
+            bar.update(1)
+
+        summary = graph_folder(args.category, meshes_dir, out, settings, up=args.up, front=args.front,
+                               budget=args.vertices, skip_bad=args.skip_bad, workers=args.workers,
+                               progress=advance, plot=not args.no_plot)
     print(format_summary(summary))
     print(f"graph written to {out / 'graph.npz'}")
     return 0
@@ -99,39 +79,9 @@ def cmd_data(args: argparse.Namespace) -> int:
     return 0
 
 
-#: the sampler's default, named here so that --help does not import the sampler (a test checks it)
-LABEL_MARGIN = 0.75
-LABEL_MARGIN_HELP = ("keep a draw only if its mesh is nearer to its node than M times the distance to any other node "
-                     "(default %(default)s; 1: nearest only)")
-
-
-def _label_margin(text: str) -> float:
-    """argparse type of ``--label-margin``: a float in (0, 1], as ``SamplerSettings`` checks it."""
-    from training.data.sampler import SamplerSettings
-
-    try:
-        return SamplerSettings(label_margin=float(text)).label_margin
-    except ValueError as e:
-        raise argparse.ArgumentTypeError(str(e).replace("label_margin", "the label margin")) from None
-
-
-def _axis(text: str) -> str:
-    from service.geometry.frame import parse_axis
-
-    if text != "auto":
-        try:
-            parse_axis(text)
-        except ValueError as e:
-            raise argparse.ArgumentTypeError(str(e)) from None
-    return text
-
-
-def build_parser() -> argparse.ArgumentParser:
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    """Add shapes, graph and data to the ``image2mesh`` sub-commands."""
     from training.shapes import CATEGORIES
-
-    p = argparse.ArgumentParser(prog="image2mesh", description="Single-image 3D mesh reconstruction (Image2Mesh).")
-    p.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     s = sub.add_parser("shapes", help="write the built-in procedural CAD models of a category")
     s.add_argument("--category", required=True, choices=CATEGORIES)
@@ -148,8 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("--meshes", type=Path, default=None,
                    help="folder of OBJ/OFF/PLY/STL/GLB models; default: the built-in models of the category")
     g.add_argument("--out", type=Path, required=True)
-    g.add_argument("--up", type=_axis, default="+y", help="the input's up axis: +x, -x, +y, -y, +z or -z (default +y)")
-    g.add_argument("--front", type=_axis, default="-z",
+    g.add_argument("--up", type=axis, default="+y", help="the input's up axis: +x, -x, +y, -y, +z or -z (default +y)")
+    g.add_argument("--front", type=axis, default="-z",
                    help="the axis the input's objects face, or 'auto' to detect the mirror plane (default -z)")
     g.add_argument("--vertices", type=int, default=2500, help="vertex budget per node (default 2500)")
     g.add_argument("--count", type=int, default=None, help="number of built-in models (without --meshes)")
@@ -183,35 +133,6 @@ def build_parser() -> argparse.ArgumentParser:
                         "them by running again with N)")
     d.add_argument("--render-scale", type=int, default=1,
                    help="render at this multiple of the paper's 256 x 192 before preprocessing (default 1)")
-    d.add_argument("--label-margin", type=_label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)
+    d.add_argument("--label-margin", type=label_margin, default=LABEL_MARGIN, metavar="M", help=LABEL_MARGIN_HELP)
     d.add_argument("--sheet", action="store_true", help="also write a contact sheet of random samples")
     d.set_defaults(func=cmd_data)
-
-    from training.learn_cli import add_commands
-    from training.summary import add_command as add_summary
-
-    add_commands(sub)
-    add_summary(sub)
-    from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
-
-    add_service_commands(sub)
-    return p
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
-                        format="%(levelname)s %(name)s: %(message)s")
-    try:
-        return int(args.func(args))
-    except (Image2MeshError, GraphError) as e:
-        print(f"image2mesh {args.command}: error: {e}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -5,7 +5,7 @@
 - ``regressor``: latent 2048 -> 1500 -> 96 + K, the shape parameters kappa.
 - ``latent_norm``: an option beyond the paper, the latent standardised at the heads' input.
 
-Each module has its ``build_*`` factory; the training loop lives in ``training.engine``.
+Each module has its ``build_*`` factory; the training loop lives in ``training.learn.engine``.
 """
 from __future__ import annotations
 

@@ -14,7 +14,7 @@ Files (each listed in ``manifest.json`` with its sha256):
 
 N is a dynamic axis. The ONNX files come from the legacy TorchScript exporter
 (``dynamo=False``, opset 17), which needs only ``onnx``. Everything is written into a hidden
-staging folder beside the target, evaluated there through onnxruntime (``training.evaluate``,
+staging folder beside the target, evaluated there through onnxruntime (``training.evaluation.evaluate``,
 the service's path) so the manifest carries the evaluation's metrics, then renamed into place:
 a bundle folder is either complete or absent, and an existing version is never overwritten.
 
@@ -45,7 +45,8 @@ from service.geometry.blend import DEFAULT_DP_SCALE, prior_dp_bounds
 from service.geometry.graph import load_graph
 from service.registry.bundle import DEFAULT_NOVELTY_WARNING
 from service.registry.digest import sha256_file
-from training.train import STAGES, load_weights, portable_path, software_versions, write_json
+from training.files import portable_path, write_json
+from training.learn.train import STAGES, load_weights, software_versions
 
 FORMAT_VERSION = 1
 ONNX_OPSET = 17
@@ -218,9 +219,9 @@ def novelty_section(config: dict[str, Any], metrics: dict[str, Any]) -> dict[str
 
 
 def calibrate_confidence(staging: Path, data_dir: Path, graph_path: Path, samples: int) -> dict[str, Any]:
-    """``manifest.calibration``: the softmax temperature on fresh samples (``training.calibration``)."""
-    from training.calibration import calibrate_bundle
+    """``manifest.calibration``: the softmax temperature on fresh samples (``training.learn.calibration``)."""
     from training.data.write import settings_from_manifest
+    from training.learn.calibration import calibrate_bundle
 
     settings = settings_from_manifest(json.loads((Path(data_dir) / "manifest.json").read_text()))
     return calibrate_bundle(staging, settings, load_graph(graph_path), samples=samples)
@@ -249,7 +250,7 @@ def _relative_changes(reference: dict[str, Any], shipped: dict[str, Any]) -> dic
 
 def portable_config(config: dict[str, Any]) -> dict[str, Any]:
     """A run's config.json with its data set and graph paths made relative to the working
-    directory where they lie below it (``training.train.portable_path``), for the bundle."""
+    directory where they lie below it (``training.files.portable_path``), for the bundle."""
     out = json.loads(json.dumps(config))
     if out.get("data", {}).get("path"):
         out["data"]["path"] = portable_path(out["data"]["path"])
@@ -306,22 +307,22 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
                   node_gains: bool = True) -> tuple[Path, Any]:
     """Export a run (or re-export a bundle) to ``root/<category>/<version>``; returns (bundle, Evaluation).
 
-    source : a run folder of ``training.train``, or a bundle exported without size options (its
+    source : a run folder of ``training.learn.train``, or a bundle exported without size options (its
     ONNX files are copied, then evaluated again with today's service code and optionally shrunk;
     its setup is kept). data : the data set to evaluate on (default: the recorded one); graph : the
     graph.npz the data set was made from (default: the recorded one, or the bundle's own; its
-    sha256 must match the data set's). settings : ``training.evaluate.EvalSettings``.
+    sha256 must match the data set's). settings : ``training.evaluation.evaluate.EvalSettings``.
     setup : for a run, ``final`` (its last weights) or ``paper`` (the weights before its finetune
     stage, the paper's own setup, for the report to compare).
     blend_gain : the bundle's blend gain (``service.geometry.blend``); None picks it on fresh
-    samples (``training.blend_gain``), 1.0 is the paper's blend.
+    samples (``training.learn.blend_gain``), 1.0 is the paper's blend.
     mirror : whether the bundle averages each image's answers with its mirror image's
     (``service.inference.model``; False is the paper's single pass). node_gains : whether to fit
-    per-node shrink gains on fresh samples (``training.node_gains``; False keeps the regressed
+    per-node shrink gains on fresh samples (``training.learn.node_gains``; False keeps the regressed
     kappa, as the paper does). The node gains are fitted first, then the blend gain is picked with
     them, and the bundle evaluated the way it will be served.
     """
-    from training.evaluate import EvalSettings, evaluate_splits
+    from training.evaluation.evaluate import EvalSettings, evaluate_splits
 
     settings = settings or EvalSettings()
     if not quantized_heads or set(quantized_heads) - set(HEADS):
@@ -367,12 +368,12 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
 
         finish({})
         if node_gains:  # fitted on fresh samples through the files just written
-            from training.node_gains import calibrate as fit_node_gains
+            from training.learn.node_gains import calibrate as fit_node_gains
 
             shrink = fit_node_gains(staging, data_dir, graph_path, samples_per_node=settings.node_gain_draws)
             finish({})
         if blend_gain is None:  # picked on fresh samples through the files just written
-            from training.blend_gain import calibrate
+            from training.learn.blend_gain import calibrate
 
             picked = calibrate(staging, data_dir, graph_path, samples=settings.calibration_samples)
             blend = {"gain": picked.pop("gain"), "calibration": picked}

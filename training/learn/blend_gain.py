@@ -9,7 +9,7 @@ The samples are drawn like the data set's own (its manifest's settings, graph an
 prior) but under sample ids from ``FIRST_ID`` on, far beyond any set's count, so they are in
 neither its training nor its test split: the gain is not fitted on what the evaluation measures,
 nor on images the networks have seen. They go through the service's path: ONNX files,
-``reconstruct(..., gain)``, ``training.metrics.dist3d`` against the sample's ground truth.
+``reconstruct(..., gain)``, ``training.evaluation.metrics.dist3d`` against the sample's ground truth.
 """
 from __future__ import annotations
 
@@ -21,9 +21,9 @@ import numpy as np
 
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
-from training import metrics as M
 from training.data.write import draw_samples, settings_from_manifest
-from training.evaluate import OnnxBundle
+from training.evaluation import metrics as M
+from training.evaluation.evaluate import OnnxBundle
 
 #: the gains compared (0: the FFD alone, 1: the paper's blend)
 GAINS = (0.0, 0.25, 0.5, 0.75, 1.0)
@@ -45,7 +45,7 @@ def calibrate(bundle: Path, data_dir: Path, gt_graph: Path, *, samples: int = SA
               gains: tuple[float, ...] = GAINS) -> dict[str, Any]:
     """``{"gain", "gains", "dist3d", "samples", "first_id"}``: the gain with the lowest mean dist_3D
     over ``samples`` fresh draws (ties: the larger gain, nearer the paper), and each gain's mean.
-    The bundle's node shrink gains (``training.node_gains``), if it has them, apply throughout."""
+    The bundle's node shrink gains (``training.learn.node_gains``), if it has them, apply throughout."""
     model = OnnxBundle(bundle)
     ids = FIRST_ID + np.arange(samples)
     graph, drawn = fresh_draws(data_dir, gt_graph, ids)

@@ -24,9 +24,9 @@ from scipy.optimize import minimize_scalar
 
 from service.geometry.graph import CategoryGraph
 from service.geometry.reconstruct import reconstruct
-from training import metrics as M
 from training.data.write import DataSettings, draw_samples
-from training.evaluate import OnnxBundle
+from training.evaluation import metrics as M
+from training.evaluation.evaluate import OnnxBundle
 
 #: sample ids of the confidence calibration start here (the blend-gain draws use 10**9 onwards)
 FIRST_ID = 2 * 10**9
@@ -134,7 +134,7 @@ def recalibrate(bundle: Path, out_root: Path, version: str, settings: DataSettin
     import time
 
     from service.registry.bundle import is_label, read_manifest
-    from training.export import prior_section
+    from training.learn.export import prior_section
 
     bundle = Path(bundle)
     manifest = json.loads((bundle / "manifest.json").read_text())

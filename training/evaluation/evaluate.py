@@ -17,7 +17,7 @@ stages start from the shrunk kappa),
 - ``full``: the FFD then the blend with c's neighbours (paper eq. 1),
 
 each against the ground truth ``reconstruct(gt_graph, c_true, kappa_true).final`` with the
-measures of ``training.metrics``. ``gt_graph`` is the graph the data set was made from (its
+measures of ``training.evaluation.metrics``. ``gt_graph`` is the graph the data set was made from (its
 sha256 is in the data set's manifest): the bundle's own unless that one was stored in float16.
 
 Index: accuracy, macro precision and recall. Parameters: MSE of kappa (all 96 + K values; dP
@@ -33,9 +33,7 @@ from __future__ import annotations
 
 import json
 import multiprocessing as mp
-import os
 import sys
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -51,8 +49,9 @@ from service.inference.model import merge_mirrors, with_mirrors
 from service.inference.novelty import raw_errors
 from service.registry.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
 from service.registry.digest import sha256_file
-from training import metrics as M
 from training.data.dataset import Dataset, eval_splits, load_dataset
+from training.evaluation import metrics as M
+from training.files import write_json
 
 METHODS = ("template", "template_ffd", "full")
 
@@ -72,23 +71,16 @@ class EvalSettings:
     workers: int = 1
     batch_size: int = 64
     seed: int = 0
-    calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.blend_gain)
-    node_gain_draws: int = 30  # fresh draws a node that export fits the node shrink gains on (training.node_gains)
+    calibration_samples: int = 100  # fresh draws that export picks the blend gain on (training.learn.blend_gain)
+    #: fresh draws a node that export fits the node shrink gains on (training.learn.node_gains)
+    node_gain_draws: int = 30
     #: fresh draws that export fits the softmax temperature on and checks it on, half each
-    #: (training.calibration); None: 4 x calibration_samples
+    #: (training.learn.calibration); None: 4 x calibration_samples
     confidence_samples: int | None = None
 
     @property
     def confidence_draws(self) -> int:
         return 4 * self.calibration_samples if self.confidence_samples is None else self.confidence_samples
-
-
-def write_json(path: Path, obj: Any) -> Path:
-    fd, tmp = tempfile.mkstemp(prefix=f".{Path(path).name}-", dir=Path(path).parent)
-    with os.fdopen(fd, "w") as f:
-        f.write(json.dumps(obj, indent=2) + "\n")
-    os.replace(tmp, path)
-    return Path(path)
 
 
 class OnnxBundle:
@@ -442,7 +434,7 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
     import trimesh
 
     from service.imaging.preprocess import preprocess
-    from training.data.render import MeshRenderer, View
+    from training.render import MeshRenderer, View
 
     test, s = evaluation.test, evaluation.samples
     if test is None:
@@ -524,7 +516,7 @@ def _blend_section(manifest: dict[str, Any]) -> list[str]:
 
 def calibration_section(manifest: dict[str, Any]) -> list[str]:
     """"## Confidence and the prior": the softmax temperature with ECE and NLL before and after, and
-    the full method with and without the projection onto the prior (``training.calibration``)."""
+    the full method with and without the projection onto the prior (``training.learn.calibration``)."""
     cal = manifest.get("calibration") or {}
     if "ece" not in cal:
         return []

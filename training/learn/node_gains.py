@@ -12,7 +12,7 @@ follows keeps s_c near 1. A node with fewer than ``MIN_SAMPLES`` correct draws k
 same gain pulls alpha towards one-hot(c) (the sampler shrinks both together), though it is fitted
 on dP alone; the blend gain, picked after it, then sets how far the neighbours still count.
 
-The draws are made like the data set's own (``training.blend_gain.fresh_draws``) under sample ids
+The draws are made like the data set's own (``training.learn.blend_gain.fresh_draws``) under sample ids
 from ``FIRST_ID``, beyond any set's count and apart from the blend-gain draws, so they are in
 neither split of the data set: the gains are not fitted on what the evaluation measures. They go
 through the service's path (ONNX files, mirror averaging as the bundle serves).
@@ -25,8 +25,8 @@ from typing import Any
 import numpy as np
 
 from service.geometry.blend import N_DP
-from training.blend_gain import fresh_draws
-from training.evaluate import OnnxBundle
+from training.evaluation.evaluate import OnnxBundle
+from training.learn.blend_gain import fresh_draws
 
 #: sample ids of the node-gain draws start here (the blend-gain draws use 10**9 onwards, 100 of them)
 FIRST_ID = 10**9 + 10**6

@@ -45,7 +45,8 @@ import torch
 
 from service.errors import Image2MeshError
 from training.data.dataset import Dataset, load_dataset
-from training.engine import (
+from training.files import portable_path, write_json
+from training.learn.engine import (
     autoencoder_loss,
     encode,
     head_loss,
@@ -55,8 +56,14 @@ from training.engine import (
     train_head_epoch,
     train_joint_epoch,
 )
-from training.nets import build_cae, build_classifier, build_classifier_loss, build_regressor, build_regressor_loss
-from training.nets.cae import PAPER_CHANNELS
+from training.learn.nets import (
+    build_cae,
+    build_classifier,
+    build_classifier_loss,
+    build_regressor,
+    build_regressor_loss,
+)
+from training.learn.nets.cae import PAPER_CHANNELS
 
 STAGES = ("cae", "classifier", "regressor", "finetune")
 CONFIG, LOG, CHECKPOINT, WEIGHTS = "config.json", "log.json", "checkpoint.pt", "weights.pt"
@@ -98,7 +105,7 @@ class TrainConfig:
     finetune_clip: float = 1.0  # the gradients' global norm is clipped to this in the joint stage
     finetune_weights: tuple[float, float, float] = (1.0, 1.0, 10.0)  # reconstruction, classifier, regressor
     encoder_channels: tuple[int, int, int] = PAPER_CHANNELS  # beyond the paper when wider (nets/cae.py)
-    #: beyond the paper: mirror augmentation (``training.engine``): random left-right mirror images in
+    #: beyond the paper: mirror augmentation (``training.learn.engine``): random left-right mirror images in
     #: the CAE and joint stages, and the heads trained on the latents of both each image and its mirror
     mirror_augment: bool = False
     #: what the autoencoder draws: "input" the image itself (the paper's), "clean" the sample's clean
@@ -186,19 +193,6 @@ def software_versions() -> dict[str, str]:
     return out
 
 
-def write_json(path: Path, obj: Any) -> None:
-    """Write JSON atomically (a temporary file in the same folder, then a rename)."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(json.dumps(obj, indent=2) + "\n")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def _save_torch(path: Path, obj: Any) -> None:
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}-", suffix=".tmp", dir=path.parent)
     try:
@@ -208,16 +202,6 @@ def _save_torch(path: Path, obj: Any) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
-
-
-def portable_path(path: Path | str) -> str:
-    """``path`` relative to the working directory when it lies below it (what a run, a bundle and
-    a report record: no machine's folder names in files that get committed), else absolute."""
-    resolved = Path(path).resolve()
-    try:
-        return str(resolved.relative_to(Path.cwd().resolve()))
-    except ValueError:
-        return str(resolved)
 
 
 def _data_identity(data: Dataset, folder: Path) -> dict[str, Any]:

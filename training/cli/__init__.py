@@ -1,0 +1,49 @@
+"""The ``image2mesh`` console script (DESIGN section 5).
+
+Sub-commands import what they need when they run, so ``--help`` is instant and the service side
+never pulls in the training stack.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+
+from service.errors import GraphError, Image2MeshError
+
+log = logging.getLogger("image2mesh")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
+    from training.cli import build, learn, prepare
+    from training.evaluation.summary import add_command as add_summary
+
+    p = argparse.ArgumentParser(prog="image2mesh", description="Single-image 3D mesh reconstruction (Image2Mesh).")
+    p.add_argument("-v", "--verbose", action="store_true", help="log debug messages")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    prepare.add_commands(sub)
+    learn.add_commands(sub)
+    build.add_commands(sub)
+    add_summary(sub)
+    add_service_commands(sub)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO,
+                        format="%(levelname)s %(name)s: %(message)s")
+    try:
+        return int(args.func(args))
+    except (Image2MeshError, GraphError) as e:
+        print(f"image2mesh {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,166 @@
+"""``image2mesh train | export | evaluate | recalibrate`` (DESIGN section 5): each parses its options,
+calls its stage (``training.learn``, ``training.evaluation``) and prints one summary line."""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from training.build import recorded_limit
+from training.cli.options import eval_options, eval_settings, export_options, train_config, training_options
+
+
+def summary_train(log: dict[str, Any]) -> str:
+    parts = []
+    for stage, s in log["stages"].items():
+        if s["epochs"]:
+            last = s["epochs"][-1]
+            extra = f", test accuracy {100 * last['test_accuracy']:.1f} %" if "test_accuracy" in last else ""
+            parts.append(f"{stage} {len(s['epochs'])} epochs {s['seconds']:.0f} s "
+                         f"(test loss {last['test_loss']:.4g}{extra})")
+    return "; ".join(parts)
+
+
+def summary_metrics(m: dict[str, Any]) -> str:
+    b = m["baselines"]
+    return (f"accuracy {100 * m['accuracy']:.1f} %, precision {100 * m['precision']:.1f} %, recall "
+            f"{100 * m['recall']:.1f} %, cae_mse {m['cae_mse']:.4f}, kappa_mse {m['kappa_mse']:.4f}, dist3d "
+            f"{m['dist3d']:.4f} (template {b['template']['dist3d']:.4f}, +FFD {b['template_ffd']['dist3d']:.4f}), "
+            f"IoU {m['iou']:.3f} (template {b['template']['iou']:.3f}, +FFD {b['template_ffd']['iou']:.3f})"
+            + (f" on the {m['split']} split" if m.get("splits") else "")
+            + "".join(f"; {name} split: accuracy {100 * o['accuracy']:.1f} %, dist3d {o['dist3d']:.4f}, "
+                      f"IoU {o['iou']:.3f}" for name, o in m.get("splits", {}).items()))
+
+
+def cmd_train(args: argparse.Namespace) -> int:
+    from training.learn.train import train
+
+    t0 = time.perf_counter()
+    log = train(args.data, args.out, train_config(args), graph=args.graph, restart=args.restart,
+                progress=not args.no_progress)
+    print(f"train: {summary_train(log)} -> {args.out} ({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+def export_step(args: argparse.Namespace, run: Path, root: Path, data: Path | None, graph: Path | None,
+            report: Path | None, default_limit: int | None = None, *, setup: str = "final",
+            compare: list[Path] | None = None, version: str | None = None, size_options: bool = True,
+            blend_gain: float | None = None, mirror: bool | None = None,
+            node_gains: bool | None = None, confidence: int | None = None) -> Path:
+    from training.evaluation.evaluate import write_report
+    from training.learn.export import export_bundle
+
+    t0 = time.perf_counter()
+    gain = blend_gain if blend_gain is not None else args.blend_gain
+    bundle, evaluation = export_bundle(run, root, data=data, graph=graph, version=version or args.version,
+                                       quantize=args.quantize and size_options,
+                                       quantized_heads=tuple(args.quantize_heads),
+                                       graph_float16=args.graph_float16 and size_options,
+                                       settings=eval_settings(args, default_limit, confidence),
+                                       progress=not args.no_progress,
+                                       setup=setup, blend_gain=gain,
+                                       mirror=args.mirror if mirror is None else mirror,
+                                       node_gains=args.node_gains if node_gains is None else node_gains)
+    print(f"export: {bundle} ({sum(p.stat().st_size for p in bundle.iterdir()) / 2**20:.1f} MiB, "
+          f"{time.perf_counter() - t0:.0f} s); {summary_metrics(evaluation.metrics)}")
+    opts = evaluation.manifest.get("size_options", {})
+    if "within_tolerance" in opts:
+        print(f"export: size options within {100 * opts['tolerance']:.0f} % of the unchanged export: "
+              f"{'yes' if opts['within_tolerance'] else 'NO'}")
+    if report is not None:
+        paths = write_report(evaluation, report, figure_rows=args.figure_rows, compare=compare)
+        print(f"evaluate: report {paths['report']}")
+    return bundle
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    export_step(args, args.run, args.out, args.data, args.graph, args.report, recorded_limit(args.run),
+            setup=args.setup, compare=args.compare)
+    return 0
+
+
+def cmd_evaluate(args: argparse.Namespace) -> int:
+    from training.evaluation.evaluate import evaluate_splits, write_report
+
+    t0 = time.perf_counter()
+    evaluation = evaluate_splits(args.bundle, args.data, gt_graph=args.graph,
+                                 settings=eval_settings(args, recorded_limit(args.bundle)),
+                                 progress=not args.no_progress)
+    m = evaluation.manifest
+    report = args.report or Path("report") / f"{m.get('category')}-{m.get('version')}"
+    paths = write_report(evaluation, report, figure_rows=args.figure_rows, compare=args.compare)
+    print(f"evaluate: {summary_metrics(evaluation.metrics)} ({time.perf_counter() - t0:.0f} s)")
+    print(f"evaluate: {paths['report']}, {paths['metrics']}")
+    return 0
+
+
+def cmd_recalibrate(args: argparse.Namespace) -> int:
+    from service.registry.bundle import read_manifest
+    from training.data.write import settings_from_manifest
+    from training.learn.calibration import recalibrate
+
+    t0 = time.perf_counter()
+    training = read_manifest(args.bundle).training
+    # the data set's settings as its manifest would hold them (what the bundle recorded of them)
+    settings = settings_from_manifest({"settings": {"seed": int(training.get("seed", 0)),
+                                                    "sampler": training.get("data_sampler") or {},
+                                                    "render_scale": args.render_scale}})
+    out = recalibrate(args.bundle, args.out, args.version, settings, samples=args.samples)
+    c = json.loads((out / "manifest.json").read_text())["calibration"]
+    pr = c.get("projection", {})
+    print(f"recalibrate: {out}: temperature {c.get('temperature')}, ECE {c.get('ece', {}).get('before')} -> "
+          f"{c.get('ece', {}).get('after')}, NLL {c.get('nll', {}).get('before')} -> {c.get('nll', {}).get('after')}; "
+          f"projection: dist3d {pr.get('without', {}).get('dist3d')} -> {pr.get('with', {}).get('dist3d')}, "
+          f"IoU {pr.get('without', {}).get('iou')} -> {pr.get('with', {}).get('iou')} "
+          f"({time.perf_counter() - t0:.0f} s)")
+    return 0
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    """Add train, export, evaluate and build to the ``image2mesh`` sub-commands."""
+
+    t = sub.add_parser("train", help="train the autoencoder and both heads on a data set")
+    t.add_argument("--data", type=Path, required=True, help="the data set folder (image2mesh data)")
+    t.add_argument("--out", type=Path, required=True, help="the run folder (resumed when it holds a checkpoint)")
+    t.add_argument("--graph", type=Path, default=None, help="the graph.npz of the data set (recorded for export)")
+    t.add_argument("--restart", action="store_true", help="discard a checkpoint in --out and start again")
+    t.add_argument("--no-progress", action="store_true")
+    training_options(t)
+    t.set_defaults(func=cmd_train)
+
+    e = sub.add_parser("export", help="export a trained run as a bundle (evaluated on its test split)")
+    e.add_argument("run", type=Path, help="the run folder of image2mesh train, or a bundle exported without size "
+                                          "options (evaluated again with today's code, e.g. to --quantize it)")
+    e.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    e.add_argument("--data", type=Path, default=None, help="data set to evaluate on (default: the run's)")
+    e.add_argument("--graph", type=Path, default=None, help="graph.npz (default: the one the run recorded)")
+    e.add_argument("--report", type=Path, default=None, help="also write the evaluation report here")
+    e.add_argument("--setup", choices=("final", "paper"), default="final",
+                   help="final: the run's last weights; paper: those before its joint fine-tuning stage")
+    e.add_argument("--compare", type=Path, nargs="+", default=None, metavar="BUNDLE",
+                   help="other bundles whose metrics the report (--report) shows beside this one's")
+    export_options(e)
+    eval_options(e)
+    e.set_defaults(func=cmd_export)
+
+    v = sub.add_parser("evaluate", help="Table-1 metrics of a bundle on its test split: JSON, markdown, figure")
+    v.add_argument("bundle", type=Path)
+    v.add_argument("--data", type=Path, default=None, help="data set (default: the one in the bundle's manifest)")
+    v.add_argument("--report", type=Path, default=None, help="report folder (default report/<category>-<version>)")
+    v.add_argument("--graph", type=Path, default=None, help="the data set's graph.npz, if not found by itself")
+    v.add_argument("--compare", type=Path, nargs="+", default=None, metavar="BUNDLE",
+                   help="other bundles (e.g. with options beyond the paper) whose metrics the report shows beside")
+    eval_options(v)
+    v.set_defaults(func=cmd_evaluate)
+
+    c = sub.add_parser("recalibrate", help="a new version of a bundle with its confidence calibrated (softmax "
+                                           "temperature) and its prior's bounds, on fresh synthetic samples")
+    c.add_argument("bundle", type=Path)
+    c.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    c.add_argument("--version", required=True, help="the new version's label")
+    c.add_argument("--samples", type=int, default=600, help="fresh draws (half fit the temperature; default 600)")
+    c.add_argument("--render-scale", type=int, default=1,
+                   help="the data set's render scale (the bundle's report says: 256 x 192 is 1)")
+    c.set_defaults(func=cmd_recalibrate)
