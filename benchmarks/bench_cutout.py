@@ -38,13 +38,13 @@ from PIL import Image
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from service.bundle import newest_shipped  # noqa: E402
 from service.geometry.graph import load_graph  # noqa: E402
 from service.imaging.background import DEFAULT_PARAMS, mask_box, remove_background  # noqa: E402
 from service.imaging.decode import decode_photo  # noqa: E402
 from service.inference.model import load_model  # noqa: E402
 from service.inference.pipeline import ImageLimits, export_result, reconstruct_image  # noqa: E402
 from service.inference.sessions import SessionConfig  # noqa: E402
-from service.registry.bundle import newest_shipped  # noqa: E402
 from training.data.write import random_background, sample_view  # noqa: E402
 from training.render import MeshRenderer  # noqa: E402
 

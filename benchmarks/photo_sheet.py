@@ -36,9 +36,9 @@ def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir:
     sys.path.insert(0, str(code_root))
     sys.path.insert(1, str(ROOT))
     import service.inference.pipeline as pipeline
+    from service.bundle import newest_shipped
     from service.inference.model import load_model
     from service.inference.sessions import SessionConfig
-    from service.registry.bundle import newest_shipped
 
     seen: list[np.ndarray] = []  # the network's input of the last request, as the pipeline made it
     preprocess = pipeline.preprocess

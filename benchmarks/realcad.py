@@ -42,10 +42,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from service.bundle import newest_shipped  # noqa: E402
 from service.geometry.graph import load_graph  # noqa: E402
 from service.geometry.reconstruct import reconstruct  # noqa: E402
 from service.imaging.preprocess import preprocess  # noqa: E402
-from service.registry.bundle import newest_shipped  # noqa: E402
 from training.evaluation import metrics as M  # noqa: E402
 from training.graph import fit  # noqa: E402
 

@@ -31,6 +31,7 @@ from service.observability import ServiceMetrics, configure_logging
 from service.registry.db import create_registry_engine, migrate, session_factory
 from service.registry.operations import ModelRegistry
 from service.registry.store import BundleStore
+from service.serving import PoolServing
 from service.settings import Settings
 
 log = logging.getLogger(__name__)
@@ -55,11 +56,11 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
     loaded."""
     engine = create_registry_engine(settings.resolved_database_url)
     migrate(engine)
-    registry = ModelRegistry(
-        sessions=session_factory(engine), store=BundleStore(settings.bundles_dir), pool=ModelPool(),
-        session_config=SessionConfig(cuda=settings.onnx_cuda, intra_op_threads=settings.onnx_intra_op_threads,
-                                     inter_op_threads=settings.onnx_inter_op_threads),
-        max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
+    config = SessionConfig(cuda=settings.onnx_cuda, intra_op_threads=settings.onnx_intra_op_threads,
+                           inter_op_threads=settings.onnx_inter_op_threads)
+    registry = ModelRegistry(sessions=session_factory(engine), store=BundleStore(settings.bundles_dir),
+                             serving=PoolServing(ModelPool(), config),
+                             max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
     registry.recover(older_than=settings.recover_after_seconds)
     if settings.seed_on_empty if seed is None else seed:
         activated = registry.seed(settings.models_dir, updates=settings.shipped_updates)
@@ -85,7 +86,7 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     registry, engine = await to_thread.run_sync(open_registry, settings)
     gc.freeze()  # what start-up made lives as long as the process: keep it out of the collector's scans
     app.state.registry = registry
-    app.state.metrics.watch_pool(registry.pool.loaded)
+    app.state.metrics.watch_pool(registry.loaded)
     task = None
     if settings.registry_sync_seconds > 0:
         task = asyncio.create_task(_keep_in_step(registry, settings.registry_sync_seconds))

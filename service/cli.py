@@ -48,7 +48,7 @@ def find_bundle(category: str) -> Path:
     """The bundle ``image2mesh reconstruct`` uses: the registry's active version where there is a
     registry, else the newest shipped bundle of ``models/``."""
     from service.app import open_registry
-    from service.registry.bundle import newest_shipped
+    from service.bundle import newest_shipped
     from service.settings import Settings
 
     settings = Settings()
@@ -106,7 +106,7 @@ def cmd_reconstruct(args: argparse.Namespace) -> int:
 
 def _archive(bundle: Path) -> tuple[str, bytes, str]:
     """(category, archive bytes, file name) of a bundle folder or archive file."""
-    from service.registry.bundle import read_manifest
+    from service.bundle import read_manifest
     from service.registry.store import unpack_archive
 
     if bundle.is_dir():

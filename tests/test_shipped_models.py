@@ -6,7 +6,8 @@ from pathlib import Path
 import pytest
 import trimesh
 
-from service.registry.bundle import newest_shipped, shipped_bundles, validate_bundle
+from service.bundle import newest_shipped, shipped_bundles
+from service.serving import validate_bundle
 from tests.service.helpers import drawn_gray, encode
 from training.cli import main
 

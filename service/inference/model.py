@@ -15,12 +15,12 @@ from pathlib import Path
 import numpy as np
 import onnxruntime as ort
 
+from service.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
+from service.bundle.digest import sha256_file
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
 from service.inference.novelty import raw_errors
 from service.inference.sessions import SessionConfig, create_session
-from service.registry.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
-from service.registry.digest import sha256_file
 
 
 @dataclass(frozen=True)

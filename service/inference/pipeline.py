@@ -25,6 +25,7 @@ from typing import Any, Literal
 import numpy as np
 import trimesh
 
+from service.bundle import DEFAULT_NOVELTY_WARNING
 from service.errors import DeadlineExceeded
 from service.geometry.blend import project_kappa
 from service.geometry.reconstruct import Reconstruction, reconstruct
@@ -42,7 +43,6 @@ from service.imaging.decode import WORK_SIDE, Photo, decode_photo
 from service.imaging.hints import decode_mask, work_box
 from service.imaging.preprocess import preprocess, to_network_input
 from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
-from service.registry.bundle import DEFAULT_NOVELTY_WARNING
 
 MeshFormat = Literal["glb", "obj", "json"]
 MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")

@@ -1,11 +1,13 @@
-"""Registry operations: push, activate, roll back, delete, seed, and keeping the pool in step.
+"""Registry operations: push, activate, roll back, delete, seed: what is stored and what is active.
 
 Each change is one database transaction; the files follow it (a push is moved into place inside
-the transaction and removed again if it fails; a deletion is put back if it fails). A change
-that makes a version active loads it (sessions and graph) before it commits, and swaps it into
-the pool after, so a request is served either by the old version or the new one, never by none.
-Changes within one process are serialised by a lock; ``sync`` brings a worker's pool in step with
-what another worker activated.
+the transaction and removed again if it fails; a deletion is put back if it fails). What serves
+the active versions is the registry's ``Serving``, which it knows only through that protocol
+(``service.serving`` wires the model pool in; ``RecordsOnly`` serves nothing): a change that makes
+a version active has it loaded before it commits and swapped in after, so a request is served
+either by the old version or the new one, never by none. Changes within one process are
+serialised by a lock; ``sync`` brings a worker's serving side in step with what another worker
+activated.
 """
 from __future__ import annotations
 
@@ -15,24 +17,22 @@ import threading
 from dataclasses import dataclass
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session, sessionmaker
 
+from service.bundle import BundleManifest, check_bundle, read_manifest, shipped_bundles
 from service.errors import (
     Image2MeshError,
     InvalidBundle,
+    NoActiveModel,
     NoPreviousVersion,
     UnknownCategory,
     UnknownVersion,
     VersionConflict,
 )
-from service.inference.model import LoadedModel, load_model
-from service.inference.pool import ModelPool
-from service.inference.sessions import SessionConfig
 from service.registry import repository as repo
-from service.registry.bundle import BundleManifest, read_manifest, shipped_bundles, validate_bundle
 from service.registry.orm import Activation, AuditEvent, Category, Version
 from service.registry.store import BundleStore, copy_file, unpack_archive
 
@@ -94,19 +94,70 @@ def _audit_record(e: AuditEvent) -> AuditRecord:
                        detail=dict(e.detail))
 
 
-class ModelRegistry:
-    """The registry of one app: database sessions, bundle store, the pool of loaded models."""
+class Serving(Protocol):
+    """What the registry needs of whatever serves the active versions: a check of a bundle beyond
+    its files, a version loaded from its folder (before the change that activates it commits: a
+    version that does not load is never made active), the loaded one put in service (after the
+    commit), the one served of a category, what is served, and an end to serving a category."""
 
-    def __init__(self, *, sessions: sessionmaker[Session], store: BundleStore, pool: ModelPool,
-                 session_config: SessionConfig, max_unpacked_bytes: int) -> None:
-        self.sessions, self.store, self.pool = sessions, store, pool
-        self.session_config = session_config
+    def check(self, folder: Path, manifest: BundleManifest) -> list[str]: ...
+
+    def load(self, folder: Path, *, verify: bool = True) -> Any: ...
+
+    def put(self, loaded: Any) -> None: ...
+
+    def get(self, category: str) -> Any: ...
+
+    def loaded(self) -> dict[str, str]: ...
+
+    def remove(self, category: str) -> None: ...
+
+
+class RecordsOnly:
+    """A ``Serving`` that serves nothing: a version "loads" as its (category, version) label, so
+    the registry keeps its records (and ``loaded``, ``readiness``) without running any model."""
+
+    def __init__(self) -> None:
+        self._loaded: dict[str, str] = {}
+
+    def check(self, folder: Path, manifest: BundleManifest) -> list[str]:
+        return []
+
+    def load(self, folder: Path, *, verify: bool = True) -> tuple[str, str]:
+        m = read_manifest(folder)
+        return m.category, m.version
+
+    def put(self, loaded: tuple[str, str]) -> None:
+        self._loaded = {**self._loaded, loaded[0]: loaded[1]}
+
+    def get(self, category: str) -> Any:
+        raise NoActiveModel(category, "is recorded, not served (a records-only registry)")
+
+    def loaded(self) -> dict[str, str]:
+        return dict(self._loaded)
+
+    def remove(self, category: str) -> None:
+        self._loaded = {k: v for k, v in self._loaded.items() if k != category}
+
+
+class ModelRegistry:
+    """The registry of one app: database sessions, the bundle store, and what serves the active
+    versions (``serving``; default ``RecordsOnly``)."""
+
+    def __init__(self, *, sessions: sessionmaker[Session], store: BundleStore, max_unpacked_bytes: int,
+                 serving: Serving | None = None) -> None:
+        self.sessions, self.store = sessions, store
+        self.serving: Serving = serving if serving is not None else RecordsOnly()
         self.max_unpacked_bytes = max_unpacked_bytes
         self._lock = threading.RLock()
 
+    def loaded(self) -> dict[str, str]:
+        """category -> the version its serving side serves now."""
+        return self.serving.loaded()
+
     # -- reading ---------------------------------------------------------------------------------
     def categories(self) -> list[CategoryRecord]:
-        loaded = self.pool.loaded()
+        loaded = self.serving.loaded()
         with self.sessions() as s:
             out = []
             for c in repo.list_categories(s):
@@ -137,10 +188,11 @@ class ModelRegistry:
             _require_category(s, category)
             return [_audit_record(e) for e in repo.list_audit_events(s, category=category)]
 
-    def model(self, category: str) -> LoadedModel:
-        """The loaded active model; ``UnknownCategory`` / ``NoActiveModel`` say why there is none."""
+    def model(self, category: str) -> Any:
+        """The served active model (what ``serving`` loaded); ``UnknownCategory`` / ``NoActiveModel``
+        say why there is none."""
         try:
-            return self.pool.get(category)
+            return self.serving.get(category)
         except Image2MeshError:
             with self.sessions() as s:
                 if repo.get_category(s, name=category) is None:
@@ -155,7 +207,7 @@ class ModelRegistry:
 
     def readiness(self) -> dict[str, bool]:
         """category -> whether its active version is the loaded one (categories with one only)."""
-        loaded = self.pool.loaded()
+        loaded = self.serving.loaded()
         with self.sessions() as s:
             return {c: loaded.get(c) == v.label for c, v in repo.active_versions(s).items()}
 
@@ -179,7 +231,10 @@ class ModelRegistry:
         if manifest.category != category:
             raise InvalidBundle([f"the manifest's category is {manifest.category!r}, pushed to {category!r}"])
         self._refuse_existing(category, manifest.version)
-        manifest = validate_bundle(root, category=category)
+        manifest = check_bundle(root, category=category)
+        problems = self.serving.check(root, manifest)
+        if problems:
+            raise InvalidBundle(problems)
         with self._lock:
             model, installed = None, None
             with self.sessions() as s:
@@ -188,7 +243,7 @@ class ModelRegistry:
                         v, activation = self._record_push(s, manifest, actor)
                         installed = self.store.install(root, category, manifest.version)
                         if activate:
-                            model = load_model(installed, self.session_config, verify=False)
+                            model = self.serving.load(installed, verify=False)
                             self._make_active(s, activation, v, actor, "activate")
                         record = _version_record(v, activation, category)
                 except BaseException:
@@ -196,7 +251,7 @@ class ModelRegistry:
                         self.store.remove(category, manifest.version)
                     raise
             if model is not None:
-                self.pool.put(model)
+                self.serving.put(model)
         log.info("pushed %s/%s by %s%s", category, manifest.version, actor, " (active)" if activate else "")
         return record
 
@@ -232,13 +287,13 @@ class ModelRegistry:
             with self.sessions() as s:
                 c, v = _require_version(s, category, version)
                 activation = repo.get_activation(s, category=c)
-                if activation.active_version_id == v.id and self.pool.loaded().get(category) == v.label:
+                if activation.active_version_id == v.id and self.serving.loaded().get(category) == v.label:
                     s.commit()
                     return self.category(category)
-                model = load_model(self.store.path(category, v.label), self.session_config)
+                model = self.serving.load(self.store.path(category, v.label))
                 self._make_active(s, activation, v, actor, "activate")
                 s.commit()
-            self.pool.put(model)
+            self.serving.put(model)
         log.info("activated %s/%s by %s", category, version, actor)
         return self.category(category)
 
@@ -251,11 +306,12 @@ class ModelRegistry:
                 target = activation.previous
                 if target is None:
                     raise NoPreviousVersion(category)
-                model = load_model(self.store.path(category, target.label), self.session_config)
+                label = target.label
+                model = self.serving.load(self.store.path(category, label))
                 self._make_active(s, activation, target, actor, "rollback")
                 s.commit()
-            self.pool.put(model)
-        log.info("rolled %s back to %s by %s", category, model.version, actor)
+            self.serving.put(model)
+        log.info("rolled %s back to %s by %s", category, label, actor)
         return self.category(category)
 
     def delete(self, *, category: str, version: str, actor: str) -> None:
@@ -332,21 +388,21 @@ class ModelRegistry:
         return activated
 
     def sync(self) -> None:
-        """Load what the database says is active where the pool serves something else."""
+        """Load what the database says is active where the serving side serves something else."""
         with self._lock:
             with self.sessions() as s:
                 wanted = {c: v.label for c, v in repo.active_versions(s).items()}
-            loaded = self.pool.loaded()
+            loaded = self.serving.loaded()
             for category, label in sorted(wanted.items()):
                 if loaded.get(category) == label:
                     continue
                 try:
-                    self.pool.put(load_model(self.store.path(category, label), self.session_config))
+                    self.serving.put(self.serving.load(self.store.path(category, label)))
                     log.info("loaded %s/%s", category, label)
                 except Exception:  # one broken version must not keep the others from loading
                     log.exception("could not load %s/%s", category, label)
             for category in loaded.keys() - wanted.keys():
-                self.pool.remove(category)
+                self.serving.remove(category)
 
 
 def _require_category(s: Session, category: str) -> Category:

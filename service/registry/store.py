@@ -22,8 +22,8 @@ from contextlib import contextmanager
 from pathlib import Path, PurePosixPath
 from typing import IO
 
+from service.bundle import MANIFEST
 from service.errors import InsufficientStorage, InvalidBundle, UnsupportedMediaType, VersionConflict
-from service.registry.bundle import MANIFEST
 
 _IGNORED = {"__MACOSX", ".DS_Store"}
 

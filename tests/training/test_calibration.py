@@ -38,9 +38,9 @@ def test_recalibrate_writes_a_new_version_the_service_reads(tmp_path):
     pytest.importorskip("torch")
     import learning_support as S
 
+    from service.bundle import read_manifest
     from service.inference.model import load_model
     from service.inference.sessions import SessionConfig
-    from service.registry.bundle import read_manifest
     from training.data.write import settings_from_manifest
     from training.learn.calibration import recalibrate
 

@@ -177,8 +177,8 @@ def test_a_graph_other_than_the_datas_is_refused(tmp_path):
 
 
 def test_the_services_own_validation_accepts_the_bundle():
-    registry = pytest.importorskip("service.registry.bundle")
-    manifest = registry.validate_bundle(S.tiny_bundle(), category=S.CATEGORY)
+    serving = pytest.importorskip("service.serving")
+    manifest = serving.validate_bundle(S.tiny_bundle(), category=S.CATEGORY)
     assert manifest.n_nodes == K
 
 

@@ -97,7 +97,7 @@ def cmd_evaluate(args: argparse.Namespace) -> int:
 
 
 def cmd_recalibrate(args: argparse.Namespace) -> int:
-    from service.registry.bundle import read_manifest
+    from service.bundle import read_manifest
     from training.data.write import settings_from_manifest
     from training.learn.calibration import recalibrate
 

@@ -53,12 +53,12 @@ import numpy as np
 import trimesh
 from threadpoolctl import threadpool_limits
 
+from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.background import remove_background
 from service.imaging.preprocess import SIZE, preprocess
-from service.registry.digest import sha256_file
 from training.render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 from . import sampler

@@ -41,14 +41,14 @@ from typing import Any
 import numpy as np
 from pydantic import ValidationError
 
+from service.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
+from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
 from service.inference.novelty import raw_errors
-from service.registry.bundle import BlendSpec, InferenceSpec, PriorSpec, ShrinkSpec
-from service.registry.digest import sha256_file
 from training.data.dataset import Dataset, eval_splits, load_dataset
 from training.evaluation import metrics as M
 from training.files import write_json

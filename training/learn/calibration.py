@@ -133,7 +133,7 @@ def recalibrate(bundle: Path, out_root: Path, version: str, settings: DataSettin
     import tempfile
     import time
 
-    from service.registry.bundle import is_label, read_manifest
+    from service.bundle import is_label, read_manifest
     from training.learn.export import prior_section
 
     bundle = Path(bundle)

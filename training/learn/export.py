@@ -40,11 +40,11 @@ from typing import Any, NamedTuple
 import numpy as np
 import torch
 
+from service.bundle import DEFAULT_NOVELTY_WARNING
+from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.blend import DEFAULT_DP_SCALE, prior_dp_bounds
 from service.geometry.graph import load_graph
-from service.registry.bundle import DEFAULT_NOVELTY_WARNING
-from service.registry.digest import sha256_file
 from training.files import portable_path, write_json
 from training.learn.train import STAGES, load_weights, software_versions
 

@@ -20,8 +20,8 @@ from service.api.schemas import (
     VersionPublic,
     VersionsPublic,
 )
+from service.bundle import LABEL_PATTERN
 from service.errors import PayloadTooLarge
-from service.registry.bundle import LABEL_PATTERN
 
 router = APIRouter(prefix="/models", tags=["models"])
 

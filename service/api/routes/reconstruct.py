@@ -86,7 +86,7 @@ def _resolve_category(category: str | None, settings: Settings, registry: ModelR
         return category
     if settings.default_category:
         return settings.default_category
-    served = registry.pool.categories()
+    served = sorted(registry.loaded())
     if len(served) == 1:
         return served[0]
     raise InvalidField("category", "required: the service serves more than one category")

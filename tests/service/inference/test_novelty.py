@@ -9,13 +9,13 @@ import onnx
 import pytest
 from onnx import TensorProto, helper
 
+from service.bundle import read_manifest
 from service.errors import InvalidBundle
 from service.imaging.preprocess import preprocess, to_network_input
 from service.inference.model import load_model
 from service.inference.novelty import raw_errors
 from service.inference.pipeline import NOVELTY_WARNING, ImageLimits, reconstruct_image, result_json
 from service.inference.sessions import SessionConfig
-from service.registry.bundle import read_manifest
 from tests.service.helpers import drawn_gray, encode
 
 LIMITS = ImageLimits(max_bytes=1 << 26, max_pixels=1 << 26)

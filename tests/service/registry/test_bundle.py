@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 from onnx import TensorProto, helper
 
+from service.bundle import is_label, newest_shipped, shipped_bundles
 from service.errors import InvalidBundle
-from service.registry.bundle import is_label, newest_shipped, shipped_bundles, validate_bundle
+from service.serving import validate_bundle
 from tests.service.bundles import write_head, write_manifest
 from tests.service.helpers import SHARED, rehash, relabel
 

@@ -128,7 +128,7 @@ def test_a_push_failing_after_its_rows_were_written_leaves_nothing(tmp_path, mod
         registry.push(io.BytesIO(body), category="car", actor="t", activate=True)
     assert (len(rows(registry, Version)), len(rows(registry, AuditEvent))) == before
     assert list(stray.iterdir()) == [] and leftovers(settings) == []
-    assert registry.category("car").active_version == "1" and registry.pool.loaded()["car"] == "1"
+    assert registry.category("car").active_version == "1" and registry.loaded()["car"] == "1"
 
 
 def test_an_invalid_push_leaves_nothing(tmp_path, models_dir, bundle_cache, opened):
@@ -151,7 +151,7 @@ def test_rollback_swaps_and_needs_a_previous_version(tmp_path, models_dir, bundl
     assert registry.category("car").active_version == "2" and registry.category("car").previous_version == "1"
     registry.rollback(category="car", actor="t")
     assert (registry.category("car").active_version, registry.category("car").previous_version) == ("1", "2")
-    assert registry.pool.get("car").version == "1"
+    assert registry.model("car").version == "1"
     actions = [e.action for e in registry.audit("car")]
     assert actions[:3] == ["rollback", "activate", "push"]
 
@@ -161,6 +161,6 @@ def test_a_second_worker_follows_activations(tmp_path, models_dir, bundle_cache,
     a, b = opened(settings), opened(settings)
     a.push(io.BytesIO(zip_folder(relabel(bundle_cache("car", "1"), tmp_path / "b", "2"))),
            category="car", actor="t", activate=True)
-    assert b.pool.get("car").version == "1" and b.readiness()["car"] is False
+    assert b.model("car").version == "1" and b.readiness()["car"] is False
     b.sync()
-    assert b.pool.get("car").version == "2" and b.readiness()["car"] is True
+    assert b.model("car").version == "2" and b.readiness()["car"] is True

@@ -1,0 +1,30 @@
+"""The bundle format, low in the house: what a bundle holds and how its manifest reads
+(``manifest``), and the checks of its files (``checks``). The registry stores bundles, inference
+loads them; both read them through this package and nothing else."""
+from service.bundle.checks import check_bundle, check_files, check_graph, check_onnx, newest_shipped, shipped_bundles
+from service.bundle.manifest import (
+    CLASSIFIER,
+    DECODER,
+    DEFAULT_NOVELTY_WARNING,
+    ENCODER,
+    GRAPH,
+    LABEL_PATTERN,
+    LATENT,
+    MANIFEST,
+    REGRESSOR,
+    REQUIRED_FILES,
+    BlendSpec,
+    BundleManifest,
+    CalibrationSpec,
+    InferenceSpec,
+    NoveltySpec,
+    PriorSpec,
+    ShrinkSpec,
+    is_label,
+    read_manifest,
+)
+
+__all__ = ["CLASSIFIER", "DECODER", "DEFAULT_NOVELTY_WARNING", "ENCODER", "GRAPH", "LABEL_PATTERN", "LATENT",
+           "MANIFEST", "REGRESSOR", "REQUIRED_FILES", "BlendSpec", "BundleManifest", "CalibrationSpec",
+           "InferenceSpec", "NoveltySpec", "PriorSpec", "ShrinkSpec", "check_bundle", "check_files", "check_graph",
+           "check_onnx", "is_label", "newest_shipped", "read_manifest", "shipped_bundles"]
