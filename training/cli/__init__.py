@@ -13,6 +13,17 @@ from service.errors import GraphError, Image2MeshError
 
 log = logging.getLogger("image2mesh")
 
+#: top-level modules of the optional dependencies (pyproject.toml) -> the extra that installs them;
+#: the service's commands (serve, reconstruct, push, openapi) need none of them
+EXTRAS = {"torch": "train", **{m: "build" for m in (
+    "manifold3d", "fast_simplification", "embreex", "rtree", "point_cloud_utils", "sklearn", "networkx",
+    "matplotlib", "tqdm", "threadpoolctl", "shapely")}}
+
+
+def missing_extra(error: ModuleNotFoundError) -> str | None:
+    """The extra that installs the module ``error`` misses (None: not one of the extras')."""
+    return EXTRAS.get((error.name or "").split(".")[0])
+
 
 def build_parser() -> argparse.ArgumentParser:
     from service.cli import add_commands as add_service_commands  # serve, reconstruct, push, openapi
@@ -39,6 +50,13 @@ def main(argv: list[str] | None = None) -> int:
         return int(args.func(args))
     except (Image2MeshError, GraphError) as e:
         print(f"image2mesh {args.command}: error: {e}", file=sys.stderr)
+        return 2
+    except ModuleNotFoundError as e:
+        extra = missing_extra(e)
+        if extra is None:
+            raise
+        print(f"image2mesh {args.command}: error: this command needs the '{extra}' extra (module {e.name} is not "
+              f"installed): pip install 'image2mesh[{extra}]', or make venv in a checkout", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)

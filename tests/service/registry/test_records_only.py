@@ -40,7 +40,8 @@ def test_a_records_only_registry_stores_activates_and_rolls_back(registry, bundl
     registry.delete(category="car", version="2", actor="t")
     with pytest.raises(NoPreviousVersion):
         registry.rollback(category="car", actor="t")
-    assert [a.action for a in registry.audit("car")][::-1] == ["push", "push", "activate", "activate", "rollback", "delete"]
+    actions = [a.action for a in registry.audit("car")][::-1]  # oldest first
+    assert actions == ["push", "push", "activate", "activate", "rollback", "delete"]
 
 
 @pytest.mark.parametrize("module, apart", [
