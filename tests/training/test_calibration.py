@@ -54,7 +54,7 @@ def test_recalibrate_writes_a_new_version_the_service_reads(tmp_path):
     assert set(cal["ece"]) == {"before", "after"} and cal["projection"]["samples"] > 0
     model = load_model(out, SessionConfig())
     assert model.manifest.calibration.temperature == pytest.approx(cal["temperature"])
-    from training.evaluation.evaluate import calibration_section
+    from training.evaluation.report import calibration_section
 
     section = "\n".join(calibration_section(json.loads((out / "manifest.json").read_text())))
     assert "## Confidence and the prior" in section and f"{cal['ece']['after']:.4f}" in section

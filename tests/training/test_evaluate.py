@@ -7,14 +7,9 @@ pytest.importorskip("torch")  # the tiny bundle is trained here first
 
 import learning_support as S  # noqa: E402
 
-from training.evaluation.evaluate import (  # noqa: E402
-    PAPER_TABLE1,
-    EvalSettings,
-    EvaluationError,
-    evaluate_bundle,
-    pick_rows,
-    write_report,
-)
+from training.evaluation.evaluate import EvalSettings, EvaluationError, evaluate_bundle  # noqa: E402
+from training.evaluation.figures import pick_rows  # noqa: E402
+from training.evaluation.report import PAPER_TABLE1, write_report  # noqa: E402
 
 
 @pytest.fixture(scope="module")

@@ -49,7 +49,7 @@ def export_step(args: argparse.Namespace, run: Path, root: Path, data: Path | No
             compare: list[Path] | None = None, version: str | None = None, size_options: bool = True,
             blend_gain: float | None = None, mirror: bool | None = None,
             node_gains: bool | None = None, confidence: int | None = None) -> Path:
-    from training.evaluation.evaluate import write_report
+    from training.evaluation.report import write_report
     from training.learn.export import export_bundle
 
     t0 = time.perf_counter()
@@ -82,7 +82,8 @@ def cmd_export(args: argparse.Namespace) -> int:
 
 
 def cmd_evaluate(args: argparse.Namespace) -> int:
-    from training.evaluation.evaluate import evaluate_splits, write_report
+    from training.evaluation.evaluate import evaluate_splits
+    from training.evaluation.report import write_report
 
     t0 = time.perf_counter()
     evaluation = evaluate_splits(args.bundle, args.data, gt_graph=args.graph,

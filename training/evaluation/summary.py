@@ -56,7 +56,7 @@ def _met(ok: bool) -> str:
 
 
 def summary_markdown(manifests: dict[str, dict[str, Any]]) -> str:
-    from training.evaluation.evaluate import (
+    from training.evaluation.report import (
         PAPER_TABLE1,  # (CAE MSE, t, Acc %, Prec, Rec, t, Params MSE, t, dist_3D, IoU)
     )
 

@@ -33,7 +33,7 @@ import tempfile
 import time
 import warnings
 from collections.abc import Callable
-from dataclasses import asdict
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, NamedTuple
 
@@ -322,7 +322,7 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     kappa, as the paper does). The node gains are fitted first, then the blend gain is picked with
     them, and the bundle evaluated the way it will be served.
     """
-    from training.evaluation.evaluate import EvalSettings, evaluate_splits
+    from training.evaluation.evaluate import EvalSettings
 
     settings = settings or EvalSettings()
     if not quantized_heads or set(quantized_heads) - set(HEADS):
@@ -330,75 +330,111 @@ def export_bundle(source: Path, root: Path, *, data: Path | None = None, graph: 
     if blend_gain is not None and not 0.0 <= blend_gain <= 1.0:
         raise ExportError(f"blend gain must be in [0, 1], got {blend_gain}")
     src = _source(source, setup)
-    config, log, setup = src.config, src.log, src.setup
-    data_info = config["data"]
+    data_info = src.config["data"]
     data_dir = Path(data or data_info["path"])
-    category, K = data_info["category"], int(data_info["nodes"])
     graph_path = Path(graph or src.graph or "")
     if not graph_path.is_file():
         raise ExportError(f"{source}: no graph.npz recorded or found ({graph_path}); pass --graph")
     if sha256_file(graph_path) != data_info["graph_sha256"]:
         raise ExportError(f"{graph_path} is not the graph the training data was made from (sha256 differs)")
     version = version or default_version()
-    target = Path(root) / category / version
+    target = Path(root) / data_info["category"] / version
     if target.exists():
         raise ExportError(f"{target} already exists; a version never changes (choose another --version)")
     target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
+    options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
+    if quantize:
+        options |= {"quantize_kind": QUANTIZE_KIND, "quantized_heads": list(quantized_heads)}
+    staged = _Staged(Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent)), src, version, mirror=mirror,
+                     blend={"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None},
+                     prior=prior_section(graph_path, data_info.get("sampler")), options=options)
     try:
-        src.write(staging)
-        shutil.copyfile(graph_path, staging / "graph.npz")
-        write_json(staging / "training.json", {"config": config, "log": log})
-        options: dict[str, Any] = {"quantize": quantize, "graph_float16": graph_float16}
-        if quantize:
-            options["quantize_kind"] = QUANTIZE_KIND
-            options["quantized_heads"] = list(quantized_heads)
-        blend: dict[str, Any] = {"gain": 1.0 if blend_gain is None else float(blend_gain), "calibration": None}
-        shrink: dict[str, Any] = {"node_gains": None, "calibration": None}
-        prior = prior_section(graph_path, config["data"].get("sampler"))
-        calibration: dict[str, Any] | None = None
-
-        def finish(metrics: dict[str, Any]) -> None:
-            files = {p.name: sha256_file(p) for p in sorted(staging.iterdir()) if p.name != "manifest.json"}
-            write_json(staging / "manifest.json", _manifest(category=category, version=version, K=K, files=files,
-                                                            metrics=metrics, config=config, log=log,
-                                                            options=options, setup=setup, source=src.origin,
-                                                            blend=blend, mirror=mirror, shrink=shrink,
-                                                            prior=prior, calibration=calibration))
-
-        finish({})
-        if node_gains:  # fitted on fresh samples through the files just written
-            from training.learn.node_gains import calibrate as fit_node_gains
-
-            shrink = fit_node_gains(staging, data_dir, graph_path, samples_per_node=settings.node_gain_draws)
-            finish({})
-        if blend_gain is None:  # picked on fresh samples through the files just written
-            from training.learn.blend_gain import calibrate
-
-            picked = calibrate(staging, data_dir, graph_path, samples=settings.calibration_samples)
-            blend = {"gain": picked.pop("gain"), "calibration": picked}
-            finish({})
-        calibration = calibrate_confidence(staging, data_dir, graph_path, settings.confidence_draws)
-        finish({})
-        evaluation = evaluate_splits(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
-        if quantize or graph_float16:
-            reference = evaluation.metrics
-            if quantize:
-                quantize_heads(staging, quantized_heads)
-            if graph_float16:
-                graph_to_float16(graph_path, staging / "graph.npz")
-            finish({})
-            evaluation = evaluate_splits(staging, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
-            changes = _relative_changes(reference, evaluation.metrics)
-            options |= {"reference_metrics": reference, "relative_change": changes, "tolerance": TOLERANCE,
-                        "within_tolerance": all(v <= TOLERANCE for v in changes.values())}
-        options["eval_settings"] = asdict(settings)
-        finish(evaluation.metrics)
-        staging.rename(target)
+        staged.write_files(graph_path)
+        _calibrate(staged, data_dir, graph_path, settings, node_gains=node_gains, pick_blend=blend_gain is None)
+        evaluation = _evaluate(staged, data_dir, graph_path, settings, progress, quantize=quantize,
+                               quantized_heads=quantized_heads, graph_float16=graph_float16)
+        staged.finish(evaluation.metrics)
+        staged.folder.rename(target)
     except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
+        shutil.rmtree(staged.folder, ignore_errors=True)
         raise
     manifest = json.loads((target / "manifest.json").read_text())
     for ev in (evaluation, *evaluation.others.values()):  # they were made in the staging folder
         ev.bundle, ev.manifest = target, manifest
     return target, evaluation
+
+
+@dataclass
+class _Staged:
+    """A bundle being made in a hidden staging folder: its manifest's sections as export fills them
+    in, and ``finish`` to write the manifest with them (again after each step, so each calibration
+    runs through the files and options written so far)."""
+
+    folder: Path
+    src: _Source
+    version: str
+    mirror: bool
+    blend: dict[str, Any]
+    prior: dict[str, Any]
+    shrink: dict[str, Any] = field(default_factory=lambda: {"node_gains": None, "calibration": None})
+    calibration: dict[str, Any] | None = None
+    options: dict[str, Any] = field(default_factory=dict)
+
+    def write_files(self, graph_path: Path) -> None:
+        """The ONNX files, the graph, the run's config and log, and a first manifest."""
+        self.src.write(self.folder)
+        shutil.copyfile(graph_path, self.folder / "graph.npz")
+        write_json(self.folder / "training.json", {"config": self.src.config, "log": self.src.log})
+        self.finish({})
+
+    def finish(self, metrics: dict[str, Any]) -> None:
+        """Write ``manifest.json`` with every file's sha256 and the sections as they are now."""
+        data = self.src.config["data"]
+        files = {p.name: sha256_file(p) for p in sorted(self.folder.iterdir()) if p.name != "manifest.json"}
+        write_json(self.folder / "manifest.json", _manifest(
+            category=data["category"], version=self.version, K=int(data["nodes"]), files=files, metrics=metrics,
+            config=self.src.config, log=self.src.log, options=self.options, setup=self.src.setup,
+            source=self.src.origin, blend=self.blend, mirror=self.mirror, shrink=self.shrink, prior=self.prior,
+            calibration=self.calibration))
+
+
+def _calibrate(staged: _Staged, data_dir: Path, graph_path: Path, settings: Any, *, node_gains: bool,
+               pick_blend: bool) -> None:
+    """The calibrations on fresh samples, through the files written so far, in order: the node
+    shrink gains, the blend gain (with them), the softmax temperature (with both)."""
+    if node_gains:
+        from training.learn.node_gains import calibrate as fit_node_gains
+
+        staged.shrink = fit_node_gains(staged.folder, data_dir, graph_path, samples_per_node=settings.node_gain_draws)
+        staged.finish({})
+    if pick_blend:
+        from training.learn.blend_gain import calibrate
+
+        picked = calibrate(staged.folder, data_dir, graph_path, samples=settings.calibration_samples)
+        staged.blend = {"gain": picked.pop("gain"), "calibration": picked}
+        staged.finish({})
+    staged.calibration = calibrate_confidence(staged.folder, data_dir, graph_path, settings.confidence_draws)
+    staged.finish({})
+
+
+def _evaluate(staged: _Staged, data_dir: Path, graph_path: Path, settings: Any, progress: bool, *, quantize: bool,
+              quantized_heads: tuple[str, ...], graph_float16: bool) -> Any:
+    """The evaluation of the staged bundle on every split; with size options, of the unchanged
+    files first, then of the shrunk ones, their relative changes recorded in ``size_options``."""
+    from training.evaluation.evaluate import evaluate_splits
+
+    evaluation = evaluate_splits(staged.folder, data_dir, gt_graph=graph_path, settings=settings, progress=progress)
+    if quantize or graph_float16:
+        reference = evaluation.metrics
+        if quantize:
+            quantize_heads(staged.folder, quantized_heads)
+        if graph_float16:
+            graph_to_float16(graph_path, staged.folder / "graph.npz")
+        staged.finish({})
+        evaluation = evaluate_splits(staged.folder, data_dir, gt_graph=graph_path, settings=settings,
+                                     progress=progress)
+        changes = _relative_changes(reference, evaluation.metrics)
+        staged.options |= {"reference_metrics": reference, "relative_change": changes, "tolerance": TOLERANCE,
+                           "within_tolerance": all(v <= TOLERANCE for v in changes.values())}
+    staged.options["eval_settings"] = asdict(settings)
+    return evaluation
