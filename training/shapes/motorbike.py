@@ -26,7 +26,7 @@ The sub-types differ in topology, not only in proportions:
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import trimesh
@@ -582,7 +582,30 @@ def _road(rng: np.random.Generator, kind: str) -> list[Manifold]:
 # --------------------------------------------------------------------------- cruiser
 
 
-def _cruiser(rng: np.random.Generator) -> list[Manifold]:
+@dataclass(frozen=True)
+class _Cruiser:
+    """Layout of a cruiser: chassis, swingarm pivot, seat height; the V-twin's centre, vee angle
+    and cylinder length once the engine is drawn (``_vtwin``)."""
+
+    ch: _Chassis
+    pivot: np.ndarray
+    pivot_x: float
+    ys: float
+    yc: float = 0.0
+    zc: float = 0.0
+    vee: float = 0.0
+    cyl_len: float = 0.0
+
+    @property
+    def fender_r(self) -> float:
+        return self.ch.rear.r + 0.03
+
+    def cylinder(self, sign: int) -> np.ndarray:
+        """Unit vector of the front (-1) or rear (+1) cylinder in the (z, y) plane."""
+        return np.array([0.0, np.cos(self.vee), sign * np.sin(self.vee)])
+
+
+def _cruiser_layout(rng: np.random.Generator) -> _Cruiser:
     u = rng.uniform
     wb = u(1.55, 1.75)
     if rng.random() < 0.5:
@@ -591,104 +614,124 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
         front = _Tyre(u(0.31, 0.33), u(0.055, 0.065), u(0.062, 0.075))  # fat 16"
     rear = _Tyre(u(0.31, 0.33), u(0.055, 0.065), u(0.075, 0.11))
     ch = _Chassis(wb, front, rear, u(30.0, 38.0), u(0.95, 1.08), u(0.17, 0.22), front.axial + u(0.07, 0.1))
-    hb, ht = ch.head_bottom, ch.head_upper
     pivot = np.array([0.0, u(0.33, 0.4), wb - u(0.5, 0.58)])
-    pivot_x = u(0.13, 0.16)
-    ys = u(0.62, 0.7)
-    arm_x = rear.axial + 0.04
+    return _Cruiser(ch, pivot, u(0.13, 0.16), u(0.62, 0.7))
 
+
+def _cruiser_wheels(rng: np.random.Generator, L: _Cruiser) -> list[Manifold]:
+    """Wire, cast or disc wheels, front discs, a conventional fork and the swingarm."""
+    u, ch = rng.uniform, L.ch
     style = str(rng.choice(["wire", "wire", "cast", "disc"]))
     spokes = int(rng.integers(12, 17)) if style == "wire" else int(rng.choice([5, 7, 9]))
-    parts = _wheel(ch.front_axle, front, style, spokes, ch.fork_x - 0.03, u(0, np.pi))
-    parts += _wheel(ch.rear_axle, rear, style, spokes, rear.axial + 0.025, u(0, np.pi))
+    parts = _wheel(ch.front_axle, ch.front, style, spokes, ch.fork_x - 0.03, u(0, np.pi))
+    parts += _wheel(ch.rear_axle, ch.rear, style, spokes, ch.rear.axial + 0.025, u(0, np.pi))
     parts += _front_discs(ch, u(0.13, 0.15))
     parts += _fork(ch, u(0.03, 0.036), u(0.022, 0.026), upside_down=False, split=0.4)
-    parts += _swingarm(ch, pivot, pivot_x, depth=0.05)
+    return parts + _swingarm(ch, L.pivot, L.pivot_x, depth=0.05)
 
-    # V-twin: crankcase, two finned cylinders in the (z, y) plane, primary covers
+
+def _vtwin(rng: np.random.Generator, L: _Cruiser) -> tuple[_Cruiser, list[Manifold]]:
+    """Crankcase, two finned cylinders in the (z, y) plane, primary covers, air cleaner; the
+    layout with the engine's geometry filled in."""
+    u, front, pivot = rng.uniform, L.ch.front, L.pivot
     zc = (front.r + 0.25 + pivot[2]) / 2
     yc = u(0.3, 0.36)
-    parts.append(qhull_rounded_box((0, yc - 0.03, zc), (0.26, 0.24, pivot[2] - front.r - 0.2), 0.05))
-    parts.append(mirrored(ellipsoid((0.13, yc - 0.06, zc + 0.05), (0.04, 0.11, 0.16), 16)))
-    vee = np.radians(u(22.0, 30.0))
-    cyl_len = u(0.32, 0.38)
+    parts = [qhull_rounded_box((0, yc - 0.03, zc), (0.26, 0.24, pivot[2] - front.r - 0.2), 0.05),
+             mirrored(ellipsoid((0.13, yc - 0.06, zc + 0.05), (0.04, 0.11, 0.16), 16))]
+    L = replace(L, yc=yc, zc=zc, vee=np.radians(u(22.0, 30.0)), cyl_len=u(0.32, 0.38))
     for sign in (-1, 1):
-        d = np.array([0.0, np.cos(vee), sign * np.sin(vee)])
+        d = L.cylinder(sign)
         c0 = np.array([0.0, yc, zc])
-        c1 = c0 + cyl_len * d
+        c1 = c0 + L.cyl_len * d
         parts.append(cylinder_between(c0, c1, 0.07))
         parts += [cylinder_between(c0 + t * d, c0 + (t + 0.022) * d, 0.092, segments=16)
-                  for t in np.linspace(0.13, cyl_len - 0.06, 4)]
-        parts.append(qhull_rounded_box((0, 0, 0), (0.17, 0.08, 0.17), 0.025).rotate((sign * np.degrees(vee), 0, 0))
+                  for t in np.linspace(0.13, L.cyl_len - 0.06, 4)]
+        parts.append(qhull_rounded_box((0, 0, 0), (0.17, 0.08, 0.17), 0.025).rotate((sign * np.degrees(L.vee), 0, 0))
                      .translate(tuple(c1)))
     air = np.array([0.0, yc + 0.18, zc])
     parts.append(mirrored(cylinder_between((0.08, air[1], air[2]), (0.17, air[1], air[2]), u(0.08, 0.1))))
+    return L, parts
 
-    # frame: backbone, downtubes and cradle, seat rails; twin shocks
+
+def _cruiser_frame(rng: np.random.Generator, L: _Cruiser) -> list[Manifold]:
+    """Backbone, downtubes and cradle, seat rails; twin shocks."""
+    ch, pivot, pivot_x, ys, rear = L.ch, L.pivot, L.pivot_x, L.ys, L.ch.rear
+    hb, ht, wb, arm_x = ch.head_bottom, ch.head_upper, ch.wheelbase, rear.axial + 0.04
     back_end = np.array([0.0, ys - 0.1, pivot[2] + 0.02])
-    parts.append(qhull_tube([ht - 0.02 * ch.axis + [0, 0, 0.02], (0, ys + 0.02, (ht[2] + back_end[2]) / 2), back_end],
-                       0.03))
-    down = [(0.0, hb[1] - 0.02, hb[2] + 0.02), (0.07, 0.15, front.r + 0.2), (0.1, 0.13, pivot[2] - 0.06),
+    parts = [qhull_tube([ht - 0.02 * ch.axis + [0, 0, 0.02], (0, ys + 0.02, (ht[2] + back_end[2]) / 2), back_end],
+                        0.03)]
+    down = [(0.0, hb[1] - 0.02, hb[2] + 0.02), (0.07, 0.15, ch.front.r + 0.2), (0.1, 0.13, pivot[2] - 0.06),
             (pivot_x, pivot[1], pivot[2])]
-    shock_top = np.array([arm_x + 0.02, ys - 0.04, wb - u(0.22, 0.28)])
+    shock_top = np.array([arm_x + 0.02, ys - 0.04, wb - rng.uniform(0.22, 0.28)])
     shock_bottom = np.array([arm_x + 0.02, rear.r + 0.03, wb - 0.07])
-    fender_r = rear.r + 0.03
-    rail_end = _xyz(rear.axial + 0.03, ch.rear_axle + (fender_r + 0.012) * np.array([0, np.sin(1.2), np.cos(1.2)]))
+    rail_end = _xyz(rear.axial + 0.03, ch.rear_axle + (L.fender_r + 0.012) * np.array([0, np.sin(1.2), np.cos(1.2)]))
     rail = [(0.05, back_end[1], back_end[2]), tuple(shock_top), tuple(rail_end)]
     parts.append(mirrored(union([qhull_tube(down, 0.022), qhull_tube(rail, 0.02),
                                  cylinder_between(shock_bottom, shock_top, 0.024),
                                  cylinder_between(shock_bottom + 0.05 * (shock_top - shock_bottom),
                                                   shock_bottom + 0.55 * (shock_top - shock_bottom), 0.035, segments=14),
                                  qhull_tube([(pivot_x, pivot[1], pivot[2]), (0.1, ys - 0.1, pivot[2] + 0.05)], 0.02)])))
+    return parts
 
-    # teardrop tank on the backbone, low scooped seat, optional pillion and sissy bar
+
+def _cruiser_seats(rng: np.random.Generator, L: _Cruiser) -> list[Manifold]:
+    """Teardrop tank on the backbone, low scooped seat, optional pillion and sissy bar."""
+    u, ys, wb, ht = rng.uniform, L.ys, L.ch.wheelbase, L.ch.head_upper
     t0 = ht[2] + u(0.06, 0.1)
     t_len = u(0.42, 0.55)
     y_tank = min(ht[1] + 0.02, ys + u(0.2, 0.3))
-    parts.append(qhull([ellipsoid((0, y_tank - 0.08, t0 + 0.13), (u(0.13, 0.16), 0.1, 0.14), 18),
-                        ellipsoid((0, y_tank - 0.1, t0 + t_len), (0.06, 0.06, 0.08), 14)]))
+    parts = [qhull([ellipsoid((0, y_tank - 0.08, t0 + 0.13), (u(0.13, 0.16), 0.1, 0.14), 18),
+                    ellipsoid((0, y_tank - 0.1, t0 + t_len), (0.06, 0.06, 0.08), 14)])]
     s0 = t0 + t_len - 0.05
     parts.append(_blob([(0.1, ys + 0.02, s0), (0.17, ys + 0.0, s0 + 0.28), (0.15, ys + 0.06, s0 + 0.36),
                         (0.06, ys - 0.09, s0), (0.13, ys - 0.08, s0 + 0.3)], 0.03))
-    pillion = rng.random() < 0.6
-    if pillion:
+    if rng.random() < 0.6:  # pillion
         parts.append(_blob([(0.11, ys + 0.06, s0 + 0.4), (0.1, ys + 0.08, wb - 0.02), (0.11, ys - 0.02, s0 + 0.4),
                             (0.1, ys - 0.0, wb - 0.02)], 0.025))
         if rng.random() < 0.5:
             bar_top = ys + u(0.3, 0.42)
-            parts.append(mirrored(qhull_tube([(rear.axial + 0.03, ys + 0.0, wb - 0.1), (0.12, bar_top, wb + 0.02),
-                                         (0.0, bar_top + 0.02, wb + 0.02)], 0.016)))
+            parts.append(mirrored(qhull_tube([(L.ch.rear.axial + 0.03, ys + 0.0, wb - 0.1), (0.12, bar_top, wb + 0.02),
+                                              (0.0, bar_top + 0.02, wb + 0.02)], 0.016)))
             parts.append(qhull_rounded_box((0, bar_top - 0.08, wb + 0.0), (0.22, 0.16, 0.05), 0.02))
+    return parts
 
-    # deep fenders
-    parts.append(_arc_fender(ch.rear_axle, fender_r, 0.024, rear.axial + 0.035, u(-30, -5), u(125, 140)))
-    fr = front.r + 0.025
+
+def _cruiser_fenders(rng: np.random.Generator, L: _Cruiser) -> list[Manifold]:
+    """Deep fenders, the front one braced across the fork."""
+    u, ch = rng.uniform, L.ch
+    parts = [_arc_fender(ch.rear_axle, L.fender_r, 0.024, ch.rear.axial + 0.035, u(-30, -5), u(125, 140))]
+    fr = ch.front.r + 0.025
     if rng.random() < 0.6:
-        parts.append(_arc_fender(ch.front_axle, fr, 0.022, front.axial + 0.03, u(15, 40), u(150, 175)))
+        parts.append(_arc_fender(ch.front_axle, fr, 0.022, ch.front.axial + 0.03, u(15, 40), u(150, 175)))
     else:
-        parts.append(_arc_fender(ch.front_axle, fr, 0.022, front.axial + 0.02, 50, 130))
+        parts.append(_arc_fender(ch.front_axle, fr, 0.022, ch.front.axial + 0.02, 50, 130))
     brace = ch.front_axle + (fr + 0.011) * ch.axis
     parts.append(qhull_capsule(_xyz(-ch.fork_x, brace), _xyz(ch.fork_x, brace), 0.014, 8))
+    return parts
 
-    # twin shotgun pipes per side
-    z_end = wb + u(0.05, 0.2)
-    py = u(0.2, 0.26)
+
+def _shotgun_pipes(rng: np.random.Generator, L: _Cruiser) -> Manifold:
+    """Twin shotgun pipes per side, from the cylinders' ports to beyond the rear axle."""
+    z_end = L.ch.wheelbase + rng.uniform(0.05, 0.2)
+    py = rng.uniform(0.2, 0.26)
     pipes = []
     for k, sign in enumerate((-1, 1)):
-        d = np.array([0.0, np.cos(vee), sign * np.sin(vee)])
-        port = np.array([0.06, yc, zc]) + (cyl_len - 0.05) * d
+        port = np.array([0.06, L.yc, L.zc]) + (L.cyl_len - 0.05) * L.cylinder(sign)
         y = py + 0.075 * k
-        pipes.append(qhull_tube([port, (0.16, y + 0.05, port[2] + 0.05), (0.2, y, port[2] + 0.2), (0.2, y,
-                                                                                                   z_end - 0.35)],
-                           0.026))
+        pipes.append(qhull_tube([port, (0.16, y + 0.05, port[2] + 0.05), (0.2, y, port[2] + 0.2),
+                                 (0.2, y, z_end - 0.35)], 0.026))
         pipes.append(qhull_capsule((0.2, y, z_end - 0.4), (0.2, y + 0.01, z_end), 0.036, 12))
-    parts.append(mirrored(union(pipes)))
+    return mirrored(union(pipes))
 
-    # front end: headlight, bars, forward pegs, optional screen and saddlebags
+
+def _cruiser_front(rng: np.random.Generator, L: _Cruiser) -> list[Manifold]:
+    """Headlight, wide pulled-back bars on risers, forward pegs, optional screen and saddlebags."""
+    u, ch, ys, wb = rng.uniform, L.ch, L.ys, L.ch.wheelbase
+    hb, ht = ch.head_bottom, ch.head_upper
     light_r = u(0.085, 0.11)
     lc = np.array([0.0, hb[1] + 0.02, hb[2] - 0.08 - light_r])
-    parts.append(cylinder_between(lc - [0, 0, 0.02], lc + [0, 0, 0.08], light_r, segments=20))
-    parts.append(ellipsoid(lc + [0, 0, 0.08], (light_r, light_r, 0.07), 16))
+    parts = [cylinder_between(lc - [0, 0, 0.02], lc + [0, 0, 0.08], light_r, segments=20),
+             ellipsoid(lc + [0, 0, 0.08], (light_r, light_r, 0.07), 16)]
     mount = hb + 0.04 * ch.axis
     parts.append(qhull_capsule(_xyz(-ch.fork_x, mount), _xyz(ch.fork_x, mount), 0.016, 8))
     parts.append(cylinder_between(mount, lc + [0, 0, 0.1], 0.02, segments=10))
@@ -697,7 +740,7 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     parts.append(mirrored(cylinder_between(ht + [0.05, 0, 0], ht + [0.05, rise, -0.02], 0.016, segments=10)))
     parts.append(_bar([(0.0, ht[1] + rise, ht[2] - 0.02), (0.12, ht[1] + rise + 0.01, ht[2] - 0.02),
                        (w - 0.08, ht[1] + rise + 0.08, ht[2] + 0.16), (w, ht[1] + rise + 0.08, ht[2] + 0.26)], 0.013))
-    peg_z = front.r + u(0.18, 0.26)
+    peg_z = ch.front.r + u(0.18, 0.26)
     parts.append(mirrored(union([cylinder_between((0.07, 0.15, peg_z), (0.28, 0.25, peg_z), 0.016, segments=10),
                                  qhull_rounded_box((0.3, 0.26, peg_z), (0.12, 0.03, 0.2), 0.01)])))
     if rng.random() < 0.4:
@@ -709,78 +752,119 @@ def _cruiser(rng: np.random.Generator) -> list[Manifold]:
     if rng.random() < 0.35:
         bz, bl = wb - u(0.0, 0.06), u(0.4, 0.5)
         bw = u(0.14, 0.18)
-        bx = rear.axial + 0.06 + bw / 2
+        bx = ch.rear.axial + 0.06 + bw / 2
         parts.append(mirrored(qhull_rounded_box((bx, ys - 0.1, bz), (bw, 0.3, bl), 0.06)))
         parts.append(mirrored(box((bx - bw / 2 - 0.02, ys - 0.05, bz), (0.1, 0.08, 0.2))))
     return parts
 
 
+def _cruiser(rng: np.random.Generator) -> list[Manifold]:
+    """Long and low: raked fork, V-twin, teardrop tank, deep fenders, shotgun pipes, wide bars."""
+    layout = _cruiser_layout(rng)
+    parts = _cruiser_wheels(rng, layout)
+    layout, engine = _vtwin(rng, layout)
+    return (parts + engine + _cruiser_frame(rng, layout) + _cruiser_seats(rng, layout)
+            + _cruiser_fenders(rng, layout) + [_shotgun_pipes(rng, layout)] + _cruiser_front(rng, layout))
+
+
 # --------------------------------------------------------------------------- scooter
 
 
-def _scooter(rng: np.random.Generator) -> list[Manifold]:
+@dataclass
+class _Scooter:
+    """A scooter as its sections lay it out, front to back: the chassis, then the floor and leg
+    shield (``floor``), the rear body (``rear_body``) whose heights the cowl and top box use."""
+
+    ch: _Chassis
+    y_fl: float = 0.0  # floor top
+    fl_w: float = 0.0  # floor half width
+    z_f0: float = 0.0  # floor front
+    z_f1: float = 0.0  # floor rear
+    top_y: float = 0.0  # leg shield top
+    top_z: float = 0.0
+    nose_y: float = 0.0  # nose panel top
+    nz: float = 0.0
+    ys: float = 0.0  # seat top
+    tail: float = 0.0  # tail tip z
+
+
+def _scooter_wheels(rng: np.random.Generator) -> tuple[_Scooter, list[Manifold]]:
+    """Small cast, disc or split-spoke wheels on a short chassis."""
     u = rng.uniform
     wb = u(1.22, 1.4)
     r = u(0.2, 0.27)
     front = _Tyre(r, u(0.042, 0.052), u(0.045, 0.058))
     rear = _Tyre(r * u(0.95, 1.05), u(0.045, 0.055), u(0.05, 0.062))
     ch = _Chassis(wb, front, rear, u(24.0, 30.0), u(0.88, 0.98), u(0.2, 0.26), front.axial + 0.035)
-    ht = ch.head_upper
     style = str(rng.choice(["cast", "disc", "split"]))
     spokes = int(rng.choice([5, 6, 7]))
     parts = _wheel(ch.front_axle, front, style, spokes, ch.fork_x - 0.02, u(0, np.pi))
     parts += _wheel(ch.rear_axle, rear, style, spokes, rear.axial + 0.02, u(0, np.pi))
+    return _Scooter(ch), parts
 
-    # short fork to a crown above the fender, then a steering column up into the cowl
+
+def _scooter_fork(rng: np.random.Generator, S: _Scooter) -> list[Manifold]:
+    """A short fork to a crown above the fender, then a steering column up into the cowl."""
+    ch, front = S.ch, S.ch.front
     crown = ch.front_axle + (front.r + 0.08) / ch.axis[1] * ch.axis
     fx = np.array([ch.fork_x, 0, 0])
-    parts.append(mirrored(cylinder_between(ch.front_axle - 0.03 * ch.axis + fx, crown + fx, 0.024)))
-    parts.append(wheel_x(ch.front_axle, 0.016, 2 * ch.fork_x + 0.04))
-    parts.append(qhull([cylinder_between(crown + s * fx - 0.025 * ch.axis, crown + s * fx + 0.025 * ch.axis, 0.03,
-                                         segments=12) for s in (-1, 1)]))
-    parts.append(cylinder_between(crown, ht + 0.05 * ch.axis, 0.03))
-    parts.append(_arc_fender(ch.front_axle, front.r + 0.02, 0.022, front.axial + 0.015, u(20, 40), u(150, 170)))
-    parts.append(box(crown - [0, 0.03, 0], (2 * ch.fork_x, 0.04, 0.08)))
+    return [mirrored(cylinder_between(ch.front_axle - 0.03 * ch.axis + fx, crown + fx, 0.024)),
+            wheel_x(ch.front_axle, 0.016, 2 * ch.fork_x + 0.04),
+            qhull([cylinder_between(crown + s * fx - 0.025 * ch.axis, crown + s * fx + 0.025 * ch.axis, 0.03,
+                                    segments=12) for s in (-1, 1)]),
+            cylinder_between(crown, ch.head_upper + 0.05 * ch.axis, 0.03),
+            _arc_fender(ch.front_axle, front.r + 0.02, 0.022, front.axial + 0.015, rng.uniform(20, 40),
+                        rng.uniform(150, 170)),
+            box(crown - [0, 0.03, 0], (2 * ch.fork_x, 0.04, 0.08))]
 
-    # floor, leg shield with its nose panel, optional centre tunnel
-    y_fl = u(0.26, 0.33)
-    fl_w = u(0.16, 0.21)
-    z_f0 = front.r * u(1.2, 1.35) + 0.03
-    z_f1 = wb - rear.r - u(0.25, 0.38)
-    parts.append(qhull_rounded_box((0, y_fl - 0.05, (z_f0 + z_f1) / 2), (2 * fl_w, 0.1, z_f1 - z_f0 + 0.1), 0.03))
-    top_y = ht[1] - u(0.06, 0.12)
-    top_z = ht[2] + u(0.0, 0.06)
+
+def _scooter_floor(rng: np.random.Generator, S: _Scooter) -> list[Manifold]:
+    """The floor, the leg shield with its nose panel, an optional centre tunnel."""
+    u, ch, ht = rng.uniform, S.ch, S.ch.head_upper
+    S.y_fl = u(0.26, 0.33)
+    S.fl_w = u(0.16, 0.21)
+    S.z_f0 = ch.front.r * u(1.2, 1.35) + 0.03
+    S.z_f1 = ch.wheelbase - ch.rear.r - u(0.25, 0.38)
+    y_fl, fl_w, z_f0, z_f1 = S.y_fl, S.fl_w, S.z_f0, S.z_f1
+    parts = [qhull_rounded_box((0, y_fl - 0.05, (z_f0 + z_f1) / 2), (2 * fl_w, 0.1, z_f1 - z_f0 + 0.1), 0.03)]
+    S.top_y = ht[1] - u(0.06, 0.12)
+    S.top_z = ht[2] + u(0.0, 0.06)
+    top_y, top_z = S.top_y, S.top_z
     sw_b, sw_t = fl_w + u(0.04, 0.08), u(0.15, 0.21)
     bulge = u(0.03, 0.08)  # the shield curves forward between floor and cowl
     parts.append(_blob([(sw_b, y_fl - 0.05, z_f0 - 0.03), (sw_b, y_fl - 0.05, z_f0 + 0.05),
                         (sw_t, top_y, top_z - 0.03), (sw_t, top_y, top_z + 0.03), (0.0, top_y + 0.04, top_z),
                         (0.0, (y_fl + top_y) / 2, (z_f0 + top_z) / 2 - 0.02 - bulge)], 0.025))
-    nose_y = 2 * front.r + u(0.07, 0.11)
-    nz = ch.front_axle[2] + (nose_y - front.r) * np.tan(np.radians(ch.rake))
-    nose = [(0.07, nose_y, nz - 0.07), (0.07, nose_y, nz + 0.06), (0.11, top_y - 0.03, top_z - 0.08),
+    S.nose_y = 2 * ch.front.r + u(0.07, 0.11)
+    S.nz = ch.front_axle[2] + (S.nose_y - ch.front.r) * np.tan(np.radians(ch.rake))
+    nose = [(0.07, S.nose_y, S.nz - 0.07), (0.07, S.nose_y, S.nz + 0.06), (0.11, top_y - 0.03, top_z - 0.08),
             (0.11, top_y - 0.03, top_z), (sw_b - 0.04, y_fl + 0.02, z_f0 + 0.02)]
     parts.append(_blob(nose, 0.025))
     if rng.random() < 0.35:
         parts.append(_blob([(0.07, y_fl, z_f0 + 0.05), (0.06, y_fl + u(0.1, 0.18), (z_f0 + z_f1) / 2),
                             (0.09, y_fl, z_f1 + 0.05)], 0.03))
+    return parts
 
-    # rear body over the engine and the top of the rear wheel, seat, tail light
-    ys = u(0.74, 0.82)
+
+def _scooter_rear(rng: np.random.Generator, S: _Scooter) -> list[Manifold]:
+    """The rear body over the engine and the top of the rear wheel, the seat, the tail light; the
+    swing unit and the muffler beside the rear wheel."""
+    u, rear, wb = rng.uniform, S.ch.rear, S.ch.wheelbase
+    S.ys = ys = u(0.74, 0.82)
     bw = u(0.17, 0.21)
-    tail = wb + u(0.15, 0.28)
+    S.tail = tail = wb + u(0.15, 0.28)
     body_low = u(rear.r + 0.05, 2 * rear.r - 0.02)
     top = ys - 0.09
-    z_front = z_f1 + u(0.14, 0.26)
-    parts.append(_blob([(fl_w - 0.04, y_fl - 0.06, z_f1), (0.1, top, z_front), (0.75 * bw, y_fl - 0.02, z_f1 + 0.12),
-                        (bw, top - 0.06, wb - 0.28), (0.8 * bw, body_low + 0.03, wb - 0.3),
-                        (bw - 0.02, top - 0.05, wb - 0.02), (0.7 * bw, body_low, wb + 0.02),
-                        (0.06, top + 0.01, tail), (0.05, top - 0.1, tail - 0.03)], 0.05))
+    z_front = S.z_f1 + u(0.14, 0.26)
+    parts = [_blob([(S.fl_w - 0.04, S.y_fl - 0.06, S.z_f1), (0.1, top, z_front),
+                    (0.75 * bw, S.y_fl - 0.02, S.z_f1 + 0.12), (bw, top - 0.06, wb - 0.28),
+                    (0.8 * bw, body_low + 0.03, wb - 0.3), (bw - 0.02, top - 0.05, wb - 0.02),
+                    (0.7 * bw, body_low, wb + 0.02), (0.06, top + 0.01, tail), (0.05, top - 0.1, tail - 0.03)], 0.05)]
     seat_hump = u(0.0, 0.04)
     parts.append(_blob([(0.11, ys - 0.03, z_front + 0.02), (0.14, ys - 0.03, wb - 0.2),
                         (0.11, ys - 0.03 + seat_hump, wb - 0.05), (0.09, ys - 0.04 + seat_hump, tail - 0.12),
                         (0.11, top - 0.01, z_front), (0.1, top, tail - 0.1)], 0.035))
     parts.append(qhull_rounded_box((0, ys - 0.14, tail + 0.02), (0.14, 0.05, 0.04), 0.012))
-    # engine / swing unit and muffler beside the rear wheel
     arm_x = rear.axial + 0.04
     parts.append(qhull_rounded_box((0, 0.26, wb - rear.r - 0.14), (0.24, 0.22, 0.26), 0.04))
     arm = qhull([box((arm_x, 0.25, wb - rear.r - 0.1), (0.05, 0.14, 0.1)),
@@ -789,17 +873,21 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
                             0.045, 12)
     bracket = cylinder_between((arm_x, rear.r, wb - 0.2), (arm_x + 0.08, rear.r + 0.02, wb - 0.2), 0.02)
     parts.append(mirrored(union([arm, muffler, bracket])))
-    parts.append(wheel_x(ch.rear_axle, 0.02, 2 * arm_x + 0.04))
+    parts.append(wheel_x(S.ch.rear_axle, 0.02, 2 * arm_x + 0.04))
+    return parts
 
-    # handlebar cowl with headlight, bars, mirrors, optional screen and top box
+
+def _scooter_cowl(rng: np.random.Generator, S: _Scooter) -> list[Manifold]:
+    """The handlebar cowl with its headlight, bars, mirrors, optional screen and top box."""
+    u, ht, ys, tail, wb = rng.uniform, S.ch.head_upper, S.ys, S.tail, S.ch.wheelbase
     cowl_w = u(0.14, 0.2)
     cowl = [(cowl_w, ht[1] + 0.04, ht[2] - 0.04), (cowl_w, ht[1] + 0.04, ht[2] + 0.06), (0.06, ht[1] + 0.1, ht[2]),
             (0.08, ht[1] - 0.06, ht[2] - 0.06), (0.08, ht[1] - 0.06, ht[2] + 0.06)]
-    parts.append(_blob(cowl, 0.03))
+    parts = [_blob(cowl, 0.03)]
     if rng.random() < 0.5:
         parts.append(ellipsoid((0, ht[1] + 0.04, ht[2] - 0.08), (0.07, 0.05, 0.04), 14))
     else:
-        parts.append(ellipsoid((0, (nose_y + top_y) / 2, (nz + top_z) / 2 - 0.1), (0.08, 0.055, 0.04), 14))
+        parts.append(ellipsoid((0, (S.nose_y + S.top_y) / 2, (S.nz + S.top_z) / 2 - 0.1), (0.08, 0.055, 0.04), 14))
     w = u(0.3, 0.36)
     parts.append(_bar([(cowl_w, ht[1] + 0.04, ht[2] + 0.02), (w, ht[1] + 0.05, ht[2] + 0.06)], 0.013, 0.11))
     parts.append(_mirror_stalk((cowl_w - 0.02, ht[1] + 0.07, ht[2] + 0.02),
@@ -814,14 +902,43 @@ def _scooter(rng: np.random.Generator) -> list[Manifold]:
         parts.append(qhull_rounded_box((0, ys + tb[1] / 2 - 0.02, tail - 0.1), tb, 0.05))
     else:
         parts.append(mirrored(qhull_tube([(0.1, ys - 0.04, wb - 0.15), (0.13, ys + 0.02, wb - 0.05),
-                                     (0.08, ys + 0.02, tail - 0.04), (0.0, ys + 0.02, tail - 0.02)], 0.014)))
+                                          (0.08, ys + 0.02, tail - 0.04), (0.0, ys + 0.02, tail - 0.02)], 0.014)))
+    return parts
+
+
+def _scooter(rng: np.random.Generator) -> list[Manifold]:
+    """Small wheels, a step-through floor behind a leg shield, a bulbous rear body, a cowl."""
+    layout, parts = _scooter_wheels(rng)
+    for section in (_scooter_fork, _scooter_floor, _scooter_rear, _scooter_cowl):
+        parts += section(rng, layout)
     return parts
 
 
 # --------------------------------------------------------------------------- dirt bike
 
 
-def _dirt(rng: np.random.Generator) -> list[Manifold]:
+@dataclass
+class _Dirt:
+    """A dirt bike as its sections lay it out: the chassis and swingarm pivot, the seat height,
+    the engine block (``engine``) and the tail tip (``plastics``)."""
+
+    ch: _Chassis
+    supermoto: bool
+    pivot: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    pivot_x: float = 0.12
+    ys: float = 0.0  # seat top
+    ze0: float = 0.0  # engine block front, rear, bottom, top
+    ze1: float = 0.0
+    ye0: float = 0.0
+    ye1: float = 0.0
+    tilt: float = 0.0  # cylinder tilt forward, degrees
+    base: np.ndarray = field(default_factory=lambda: np.zeros(3))  # cylinder base
+    tail: tuple[float, float] = (0.0, 0.0)  # tail tip (z, y)
+
+
+def _dirt_chassis(rng: np.random.Generator) -> tuple[_Dirt, list[Manifold]]:
+    """Knobby wire wheels (or a supermoto's cast ones), discs, an upside-down fork with optional
+    guards, the swingarm."""
     u = rng.uniform
     wb = u(1.44, 1.52)
     supermoto = rng.random() < 0.3  # the same chassis on 17" cast wheels with road tyres
@@ -833,7 +950,6 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
         rear = _Tyre(u(0.32, 0.345), u(0.05, 0.056), u(0.05, 0.06))
     ch = _Chassis(wb, front, rear, u(25.5, 28.5), u(1.06, 1.18) - (0.04 if supermoto else 0.0), u(0.17, 0.21),
                   front.axial + u(0.05, 0.065))
-    hb, ht = ch.head_bottom, ch.head_upper
     if supermoto:
         style, spokes, knobs = str(rng.choice(["cast", "split"])), int(rng.choice([5, 6])), (0, 0)
     else:
@@ -846,41 +962,53 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     if not supermoto and rng.random() < 0.6:  # fork guards
         guard = qhull_rounded_box(_xyz(ch.fork_x, ch.front_axle + 0.2 * ch.axis), (0.03, 0.25, 0.05), 0.01)
         parts.append(mirrored(guard.translate((0.0, 0.0, -0.02))))
-    pivot = np.array([0.0, u(0.5, 0.56), wb - u(0.58, 0.63)])
-    pivot_x = 0.12
-    parts += _swingarm(ch, pivot, pivot_x)
-    ys = u(0.93, 1.0)
+    D = _Dirt(ch, supermoto, pivot=np.array([0.0, u(0.5, 0.56), wb - u(0.58, 0.63)]))
+    parts += _swingarm(ch, D.pivot, D.pivot_x)
+    D.ys = u(0.93, 1.0)
+    return D, parts
 
-    # engine: compact single with a forward-tilted cylinder, skid plate
-    ze0, ze1 = front.r + u(0.12, 0.17), pivot[2] + 0.02
-    ye0, ye1 = u(0.32, 0.37), pivot[1] + 0.06
-    parts.append(qhull_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (0.24, ye1 - ye0, ze1 - ze0), 0.04))
-    tilt = u(5.0, 20.0)
-    base = np.array([0.0, ye1 - 0.03, ze0 + 0.12])
-    cyl_len = hb[1] - 0.05 - base[1]
-    parts.append(qhull_rounded_box((0, cyl_len / 2, 0), (0.14, cyl_len, 0.16), 0.03).rotate((-tilt, 0, 0))
-                 .translate(tuple(base)))
+
+def _dirt_engine(rng: np.random.Generator, D: _Dirt) -> list[Manifold]:
+    """A compact single with a forward-tilted cylinder, a skid plate."""
+    u, hb = rng.uniform, D.ch.head_bottom
+    D.ze0, D.ze1 = D.ch.front.r + u(0.12, 0.17), D.pivot[2] + 0.02
+    D.ye0, D.ye1 = u(0.32, 0.37), D.pivot[1] + 0.06
+    ze0, ze1, ye0, ye1 = D.ze0, D.ze1, D.ye0, D.ye1
+    parts = [qhull_rounded_box((0, (ye0 + ye1) / 2, (ze0 + ze1) / 2), (0.24, ye1 - ye0, ze1 - ze0), 0.04)]
+    D.tilt = u(5.0, 20.0)
+    D.base = np.array([0.0, ye1 - 0.03, ze0 + 0.12])
+    cyl_len = hb[1] - 0.05 - D.base[1]
+    parts.append(qhull_rounded_box((0, cyl_len / 2, 0), (0.14, cyl_len, 0.16), 0.03).rotate((-D.tilt, 0, 0))
+                 .translate(tuple(D.base)))
     parts.append(qhull_rounded_box((0, ye0 - 0.02, (ze0 + ze1) / 2), (0.2, 0.03, ze1 - ze0 + 0.05), 0.01))
+    return parts
 
-    # frame: downtube to a cradle, spars to the pivot, subframe; mono-shock
-    down = [hb + [0, 0.01, 0.03], (0.0, ye0 + 0.15, ze0 - 0.02), (0.06, ye0 - 0.02, ze0 + 0.04),
-            (0.07, ye0 - 0.02, ze1 - 0.06), (pivot_x, pivot[1] - 0.04, pivot[2])]
+
+def _dirt_frame(D: _Dirt) -> list[Manifold]:
+    """A downtube to a cradle, spars to the pivot, the subframe; the mono-shock."""
+    hb, ht, pivot, pivot_x, ys, wb = D.ch.head_bottom, D.ch.head_upper, D.pivot, D.pivot_x, D.ys, D.ch.wheelbase
+    down = [hb + [0, 0.01, 0.03], (0.0, D.ye0 + 0.15, D.ze0 - 0.02), (0.06, D.ye0 - 0.02, D.ze0 + 0.04),
+            (0.07, D.ye0 - 0.02, D.ze1 - 0.06), (pivot_x, pivot[1] - 0.04, pivot[2])]
     spar = [(0.03, ht[1] - 0.03, ht[2] + 0.03), (0.09, ys - 0.12, pivot[2] - 0.15),
             (pivot_x, pivot[1] + 0.05, pivot[2])]
     sub = [(0.09, ys - 0.12, pivot[2] - 0.15), (0.08, ys - 0.08, wb - 0.1)]
-    parts.append(mirrored(union([qhull_tube(down, 0.02), qhull_tube(spar, 0.022), qhull_tube(sub, 0.015),
-                                 qhull_tube([(pivot_x, pivot[1] + 0.05, pivot[2]), sub[1]], 0.013)])))
-    parts.append(cylinder_between((0, pivot[1] - 0.02, pivot[2] + 0.16), (0, ys - 0.1, pivot[2] - 0.04), 0.025))
-    parts.append(cylinder_between((0, pivot[1] + 0.05, pivot[2] + 0.13), (0, ys - 0.2, pivot[2] + 0.0), 0.04,
-                                  segments=14))
-    parts.append(box((0, pivot[1] - 0.02, pivot[2] + 0.14), (2 * pivot_x, 0.04, 0.05)))
+    return [mirrored(union([qhull_tube(down, 0.02), qhull_tube(spar, 0.022), qhull_tube(sub, 0.015),
+                            qhull_tube([(pivot_x, pivot[1] + 0.05, pivot[2]), sub[1]], 0.013)])),
+            cylinder_between((0, pivot[1] - 0.02, pivot[2] + 0.16), (0, ys - 0.1, pivot[2] - 0.04), 0.025),
+            cylinder_between((0, pivot[1] + 0.05, pivot[2] + 0.13), (0, ys - 0.2, pivot[2] + 0.0), 0.04,
+                             segments=14),
+            box((0, pivot[1] - 0.02, pivot[2] + 0.14), (2 * pivot_x, 0.04, 0.05))]
 
-    # plastics: narrow tank, radiator shrouds, long flat seat, side panels, high fender, tail
+
+def _dirt_plastics(rng: np.random.Generator, D: _Dirt) -> list[Manifold]:
+    """A narrow tank, radiator shrouds, the long flat seat, side panels, the high fender, the tail."""
+    u, ch, ys, wb = rng.uniform, D.ch, D.ys, D.ch.wheelbase
+    hb, ht = ch.head_bottom, ch.head_upper
     z_s0 = hb[2] + u(0.3, 0.36)
-    parts.append(_blob([(0.06, ht[1] - 0.05, ht[2] + 0.07), (0.08, hb[1] - 0.12, hb[2] + 0.08),
-                        (0.1, ys + 0.01, z_s0), (0.09, ys - 0.16, z_s0)], 0.03))
+    parts = [_blob([(0.06, ht[1] - 0.05, ht[2] + 0.07), (0.08, hb[1] - 0.12, hb[2] + 0.08),
+                    (0.1, ys + 0.01, z_s0), (0.09, ys - 0.16, z_s0)], 0.03)]
     shroud = _blob([(0.1, ht[1] - 0.06, hb[2] + 0.16), (0.13, ht[1] - 0.1, hb[2] + 0.03),
-                    (0.15, ye1 + 0.06, hb[2] + 0.05), (0.13, ye1 + 0.03, z_s0 - 0.05)], 0.018, mirror=False)
+                    (0.15, D.ye1 + 0.06, hb[2] + 0.05), (0.13, D.ye1 + 0.03, z_s0 - 0.05)], 0.018, mirror=False)
     parts.append(mirrored(shroud))
     z_s1 = wb - u(0.0, 0.08)
     parts.append(_blob([(0.1, ys, z_s0 + 0.02), (0.11, ys + 0.01, z_s1), (0.08, ys - 0.07, z_s0),
@@ -889,19 +1017,23 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
                    (0.11, ys - 0.13, wb - 0.12)], 0.015, mirror=False)
     parts.append(mirrored(panel))
     lift = u(0.03, 0.12)
-    tail = (wb + u(0.25, 0.33), ys + lift)
-    parts.append(_band([(z_s1 - 0.15, ys - 0.05), (wb + 0.1, ys - 0.03 + lift / 3), tail], 0.024, u(0.17, 0.21)))
+    D.tail = (wb + u(0.25, 0.33), ys + lift)
+    parts.append(_band([(z_s1 - 0.15, ys - 0.05), (wb + 0.1, ys - 0.03 + lift / 3), D.tail], 0.024, u(0.17, 0.21)))
     hb_c = hb - 0.035 * ch.axis
     parts.append(_band([(hb_c[2] - u(0.3, 0.38), hb_c[1] - 0.08), (hb_c[2] - 0.12, hb_c[1] - 0.035),
                         (hb_c[2] + 0.05, hb_c[1] - 0.04), (hb_c[2] + u(0.18, 0.24), hb_c[1] - 0.11)],
                        0.024, 2 * ch.fork_x - 0.02))
+    return parts
 
-    # number plate (with or without a headlight), bars with a crossbar pad, pegs, high pipes
+
+def _dirt_cockpit(rng: np.random.Generator, D: _Dirt) -> list[Manifold]:
+    """The number plate (with a headlight and tail light on an enduro), bars with a crossbar pad,
+    mirrors on an enduro, pegs."""
+    u, ch, ht, tail = rng.uniform, D.ch, D.ch.head_upper, D.tail
     plate = qhull_rounded_box((0, 0, 0), (u(0.2, 0.25), u(0.22, 0.28), 0.03), 0.02).rotate((ch.rake, 0, 0))
     ahead = np.array([0.0, np.sin(np.radians(ch.rake)), -np.cos(np.radians(ch.rake))])
     pc = ch.head_bottom + 0.07 * ch.axis + 0.06 * ahead
-    parts.append(plate.translate(tuple(pc)))
-    parts.append(box(ch.head_bottom + 0.07 * ch.axis + 0.03 * ahead, (0.06, 0.06, 0.06)))
+    parts = [plate.translate(tuple(pc)), box(ch.head_bottom + 0.07 * ch.axis + 0.03 * ahead, (0.06, 0.06, 0.06))]
     enduro = rng.random() < 0.5  # road-legal: headlight, tail light, mirrors
     if enduro:
         parts.append(ellipsoid(pc + 0.015 * ahead, (0.06, 0.045, 0.03), 12))
@@ -918,15 +1050,27 @@ def _dirt(rng: np.random.Generator) -> list[Manifold]:
     if enduro:
         parts.append(_mirror_stalk((w - 0.12, ht[1] + rise + 0.05, ht[2] + 0.05),
                                    (w - 0.06, ht[1] + rise + 0.25, ht[2])))
-    parts.append(_pegs(0.06, 0.2, pivot[1] - 0.08, pivot[2] - 0.07))
-    port = base + 0.09 * np.array([0, np.cos(np.radians(tilt)), -np.sin(np.radians(tilt))]) + [0, -0.01, -0.08]
-    m0 = np.array([0.15, pivot[1] + 0.1, pivot[2] + 0.12])
-    m1 = np.array([0.15, ys - 0.08, wb - 0.02])
-    pipe = [qhull_tube([_xyz(0.04, port), _xyz(0.11, port + [0, -0.08, -0.04]), (0.14, ye1 - 0.02, ze0 + 0.05),
-                   (0.15, pivot[1] + 0.05, pivot[2] - 0.05), m0], 0.022),
-            qhull_capsule(m0, m1, 0.045, 12)]
-    parts.append(mirrored(union(pipe)))
+    parts.append(_pegs(0.06, 0.2, D.pivot[1] - 0.08, D.pivot[2] - 0.07))
     return parts
+
+
+def _dirt_pipe(D: _Dirt) -> Manifold:
+    """The high pipe from the cylinder's port, along the frame, to a muffler under the tail."""
+    pivot = D.pivot
+    port = D.base + 0.09 * np.array([0, np.cos(np.radians(D.tilt)), -np.sin(np.radians(D.tilt))]) + [0, -0.01, -0.08]
+    m0 = np.array([0.15, pivot[1] + 0.1, pivot[2] + 0.12])
+    m1 = np.array([0.15, D.ys - 0.08, D.ch.wheelbase - 0.02])
+    pipe = [qhull_tube([_xyz(0.04, port), _xyz(0.11, port + [0, -0.08, -0.04]), (0.14, D.ye1 - 0.02, D.ze0 + 0.05),
+                        (0.15, pivot[1] + 0.05, pivot[2] - 0.05), m0], 0.022),
+            qhull_capsule(m0, m1, 0.045, 12)]
+    return mirrored(union(pipe))
+
+
+def _dirt(rng: np.random.Generator) -> list[Manifold]:
+    """Tall and light: long-travel fork, knobby tyres, a compact single, plastics, high pipe."""
+    layout, parts = _dirt_chassis(rng)
+    parts += _dirt_engine(rng, layout) + _dirt_frame(layout) + _dirt_plastics(rng, layout)
+    return parts + _dirt_cockpit(rng, layout) + [_dirt_pipe(layout)]
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
