@@ -25,6 +25,7 @@ the back at +Z. Parts are centred on X = 0 (seat, back, rails) or built at x > 0
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -166,75 +167,111 @@ def _cushion(center: Point, size: Point, r: float) -> Manifold:
 # --------------------------------------------------------------------------- variants
 
 
-def _four_leg(rng: np.random.Generator) -> list[Manifold]:
+@dataclass(frozen=True)
+class _Seat:
+    """A chair's seat as its legs and back read it: height, width, depth, thickness,
+    leg size and style, the legs' corner (x, front z, back z), the back's tilt and height."""
+
+    h: float
+    w: float
+    d: float
+    t: float
+    s: float
+    leg_style: str
+    padded: bool
+    xl: float
+    zf: float
+    zb: float
+    tilt: float
+    hb: float
+
+
+def _four_leg_seat(rng: np.random.Generator) -> tuple[_Seat, str, list[Manifold]]:
+    """The seat slab (padded or thin) and the layout the legs and the back follow; the back's kind."""
     u = rng.uniform
     h, w, d = u(0.43, 0.48), u(0.4, 0.5), u(0.4, 0.48)
     leg_style = str(rng.choice(["square", "round", "splayed"]))
     s = u(0.03, 0.045)
     padded = rng.random() < 0.5
     t = u(0.05, 0.08) if padded else u(0.022, 0.04)
-    seat_r = t * 0.45 if padded else 0.008
-    parts = [_cushion((0, h - t / 2, 0), (w, t, d), seat_r)]
-    y_under = h - t
+    parts = [_cushion((0, h - t / 2, 0), (w, t, d), t * 0.45 if padded else 0.008)]
     inset = s / 2 + u(0.01, 0.03)
-    xl, zf, zb = w / 2 - inset, -d / 2 + inset, d / 2 - inset
-    tilt = u(4.0, 14.0)
-    hb = u(0.36, 0.5)
-    back = str(rng.choice(["flat", "curved", "padded"]))
+    S = _Seat(h, w, d, t, s, leg_style, padded, w / 2 - inset, -d / 2 + inset, d / 2 - inset, u(4.0, 14.0),
+              u(0.36, 0.5))
+    return S, str(rng.choice(["flat", "curved", "padded"])), parts
 
-    if leg_style == "splayed":
-        splay = u(0.03, 0.07)
-        for z, dz in ((zf, -splay), (zb, splay)):
-            parts.append(mirrored(cylinder_between((xl + splay, 0, z + dz), (xl, y_under + 0.01, z), 0.35 * s,
-                                                   0.5 * s, segments=_ROUND)))
-        parts.append(_cushion((0, y_under - 0.012, 0), (w - 0.04, 0.025, d - 0.04), 0.008))
-        if not padded and rng.random() < 0.6:  # moulded shell: seat and back in one piece
-            z0 = d / 2 - t / 2
-            bw, bh = w - u(0.0, 0.06), hb - u(0.0, 0.06)
-            y_strip, y_mid = h + 0.04, h + 0.02 + bh / 2
-            strip = _tilted(_cushion((0, 0, 0), (bw, 0.06, t), t * 0.45), tilt, (0, y_strip, _back_at(y_strip, h, z0,
-                                                                                                          tilt)))
-            parts.append(qhull([_cushion((0, h - t / 2, d / 2 - 0.05), (w, t, 0.1), t * 0.45), strip]))
-            back_shell = _cushion((0, 0, 0), (bw, bh, t), t * 0.45)
-            parts.append(_tilted(back_shell, tilt, (0, y_mid, _back_at(y_mid, h, z0, tilt))))
-            return parts
-        xp, zp = xl - 0.02, zb - 0.03  # two uprights behind the seat carry the back
-        top = (xp, h + hb - 0.03, _back_at(h + hb - 0.03, h, zp, tilt))
-        parts.append(mirrored(_square_post((xp, y_under - 0.01, zp), top, 0.025)))
-    else:
-        for z in (zf, zb):
-            bottom_z = z + (0.02 if z == zb and rng.random() < 0.5 else 0.0)
-            parts.append(mirrored(_leg(leg_style, (xl, y_under + 0.005, z), (xl, 0.0, bottom_z), s)))
-        if rng.random() < 0.7:
-            parts += _apron(2 * xl + s, zb - zf + s, y_under + 0.005, u(0.05, 0.09), s / 2)
-        stretch = str(rng.choice(["none", "h", "box"]))
-        if stretch != "none":
-            parts += _stretchers(stretch, xl, zf, zb, u(0.12, 0.2), 0.7 * s)
-        # rear legs continue up as back posts
-        xp, zp = xl, zb
-        top = (xp, h + hb, _back_at(h + hb, h, zp, tilt))
-        post = _square_post((xp, y_under, zp), top, s, 0.8 * s) if leg_style == "square" else \
-            cylinder_between((xp, y_under, zp), top, 0.42 * s, 0.36 * s, segments=_ROUND)
-        parts.append(mirrored(post))
 
-    # back panel between (or on) the posts
+def _splayed_legs(rng: np.random.Generator, S: _Seat, parts: list[Manifold]) -> tuple[float, float] | None:
+    """Splayed round legs under a sub-frame; then a moulded shell (seat and back in one piece,
+    None: the chair is done) or two uprights behind the seat, whose (x, z) it returns."""
+    u, y_under = rng.uniform, S.h - S.t
+    splay = u(0.03, 0.07)
+    for z, dz in ((S.zf, -splay), (S.zb, splay)):
+        parts.append(mirrored(cylinder_between((S.xl + splay, 0, z + dz), (S.xl, y_under + 0.01, z), 0.35 * S.s,
+                                               0.5 * S.s, segments=_ROUND)))
+    parts.append(_cushion((0, y_under - 0.012, 0), (S.w - 0.04, 0.025, S.d - 0.04), 0.008))
+    if not S.padded and rng.random() < 0.6:  # moulded shell: seat and back in one piece
+        h, t, tilt = S.h, S.t, S.tilt
+        z0 = S.d / 2 - t / 2
+        bw, bh = S.w - u(0.0, 0.06), S.hb - u(0.0, 0.06)
+        y_strip, y_mid = h + 0.04, h + 0.02 + bh / 2
+        strip = _tilted(_cushion((0, 0, 0), (bw, 0.06, t), t * 0.45), tilt, (0, y_strip, _back_at(y_strip, h, z0,
+                                                                                                      tilt)))
+        parts.append(qhull([_cushion((0, h - t / 2, S.d / 2 - 0.05), (S.w, t, 0.1), t * 0.45), strip]))
+        back_shell = _cushion((0, 0, 0), (bw, bh, t), t * 0.45)
+        parts.append(_tilted(back_shell, tilt, (0, y_mid, _back_at(y_mid, h, z0, tilt))))
+        return None
+    xp, zp = S.xl - 0.02, S.zb - 0.03  # two uprights behind the seat carry the back
+    top = (xp, S.h + S.hb - 0.03, _back_at(S.h + S.hb - 0.03, S.h, zp, S.tilt))
+    parts.append(mirrored(_square_post((xp, y_under - 0.01, zp), top, 0.025)))
+    return xp, zp
+
+
+def _straight_legs(rng: np.random.Generator, S: _Seat, parts: list[Manifold]) -> tuple[float, float]:
+    """Square or round legs, an optional apron and stretchers; the rear legs rise into the back
+    posts, whose (x, z) it returns."""
+    u, s, y_under = rng.uniform, S.s, S.h - S.t
+    for z in (S.zf, S.zb):
+        bottom_z = z + (0.02 if z == S.zb and rng.random() < 0.5 else 0.0)
+        parts.append(mirrored(_leg(S.leg_style, (S.xl, y_under + 0.005, z), (S.xl, 0.0, bottom_z), s)))
+    if rng.random() < 0.7:
+        parts += _apron(2 * S.xl + s, S.zb - S.zf + s, y_under + 0.005, u(0.05, 0.09), s / 2)
+    stretch = str(rng.choice(["none", "h", "box"]))
+    if stretch != "none":
+        parts += _stretchers(stretch, S.xl, S.zf, S.zb, u(0.12, 0.2), 0.7 * s)
+    xp, zp = S.xl, S.zb
+    top = (xp, S.h + S.hb, _back_at(S.h + S.hb, S.h, zp, S.tilt))
+    post = _square_post((xp, y_under, zp), top, s, 0.8 * s) if S.leg_style == "square" else \
+        cylinder_between((xp, y_under, zp), top, 0.42 * s, 0.36 * s, segments=_ROUND)
+    parts.append(mirrored(post))
+    return xp, zp
+
+
+def _back_panel(rng: np.random.Generator, S: _Seat, back: str, xp: float, zp: float) -> Manifold:
+    """A flat, curved or padded back panel between (or on) the posts at (xp, zp)."""
+    u = rng.uniform
     bh = u(0.16, 0.3) if back != "padded" else u(0.25, 0.4)
-    y_mid = h + hb - bh / 2
-    z_mid = _back_at(y_mid, h, zp, tilt)
-    bw = 2 * xp + (s if leg_style != "splayed" else u(0.06, 0.12))
+    y_mid = S.h + S.hb - bh / 2
+    z_mid = _back_at(y_mid, S.h, zp, S.tilt)
+    bw = 2 * xp + (S.s if S.leg_style != "splayed" else u(0.06, 0.12))
     if back == "flat":
-        panel = _cushion((0, 0, 0), (bw, bh, 0.022), 0.008)
-        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid)))
-    elif back == "curved":
-        panel = _arc_band(u(0.35, 0.6), bw, 0.022, bh, -bh / 2, xp, 14)
-        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid - 0.005)))
-    else:
-        panel = _cushion((0, 0, 0), (bw + 0.02, bh, u(0.05, 0.08)), 0.02)
-        parts.append(_tilted(panel, tilt, (0, y_mid, z_mid + 0.01)))
-    return parts
+        return _tilted(_cushion((0, 0, 0), (bw, bh, 0.022), 0.008), S.tilt, (0, y_mid, z_mid))
+    if back == "curved":
+        return _tilted(_arc_band(u(0.35, 0.6), bw, 0.022, bh, -bh / 2, xp, 14), S.tilt, (0, y_mid, z_mid - 0.005))
+    return _tilted(_cushion((0, 0, 0), (bw + 0.02, bh, u(0.05, 0.08)), 0.02), S.tilt, (0, y_mid, z_mid + 0.01))
 
 
-def _dining(rng: np.random.Generator) -> list[Manifold]:
+def _four_leg(rng: np.random.Generator) -> list[Manifold]:
+    """A seat on four square, round or splayed legs, with a flat, curved or padded back."""
+    S, back, parts = _four_leg_seat(rng)
+    posts = _splayed_legs(rng, S, parts) if S.leg_style == "splayed" else _straight_legs(rng, S, parts)
+    if posts is None:
+        return parts
+    return parts + [_back_panel(rng, S, back, *posts)]
+
+
+def _dining_base(rng: np.random.Generator) -> tuple[_Seat, list[Manifold]]:
+    """Seat (with an optional pad), square or turned legs, apron and stretchers."""
     u = rng.uniform
     h, w, d = u(0.44, 0.48), u(0.42, 0.5), u(0.4, 0.47)
     leg_style = str(rng.choice(["square", "turned"]))
@@ -250,18 +287,21 @@ def _dining(rng: np.random.Generator) -> list[Manifold]:
         parts.append(mirrored(_leg(leg_style, (xl, y_under + 0.005, z), (xl, 0.0, z), s)))
     parts += _apron(2 * xl + s, zb - zf + s, y_under + 0.005, u(0.06, 0.1), s / 2)
     parts += _stretchers(str(rng.choice(["box", "h", "side"])), xl, zf, zb, u(0.1, 0.18), 0.6 * s)
+    return _Seat(h, w, d, t, s, leg_style, False, xl, zf, zb, u(3.0, 10.0), u(0.42, 0.56)), parts
 
-    tilt = u(3.0, 10.0)
-    hb = u(0.42, 0.56)
-    top = (xl, h + hb, _back_at(h + hb, h, zb, tilt))
-    parts.append(mirrored(_square_post((xl, y_under, zb), top, 0.9 * s, 0.75 * s)))
-    if leg_style == "turned":
+
+def _dining_back(rng: np.random.Generator, S: _Seat) -> list[Manifold]:
+    """Back posts (turned ones with finials), then vertical slats between a low and a top rail,
+    or horizontal slats; rails straight or curved in plan."""
+    u, h, xl, zb, tilt, s = rng.uniform, S.h, S.xl, S.zb, S.tilt, S.s
+    top = (xl, h + S.hb, _back_at(h + S.hb, h, zb, tilt))
+    parts = [mirrored(_square_post((xl, h - S.t, zb), top, 0.9 * s, 0.75 * s))]
+    if S.leg_style == "turned":
         parts.append(mirrored(_lathe([(0.7 * s / 2, 0.0), (0.7 * s / 2, 0.02), (0.55 * s, 0.04), (0.3 * s, 0.07)],
                                      top[0], top[2], 16).translate((0, top[1] - 0.01, 0))))
     rail_h = u(0.05, 0.09)
-    y_top = h + hb - rail_h / 2 - 0.01
+    y_top = h + S.hb - rail_h / 2 - 0.01
     y_low = h + u(0.1, 0.16)
-    rail_t = 0.025
     rail_r = u(0.5, 0.8) if rng.random() < 0.5 else 0.0  # plan radius of curved rails
 
     def bow(x: float) -> float:
@@ -271,9 +311,9 @@ def _dining(rng: np.random.Generator) -> list[Manifold]:
     def rail(y: float, height: float) -> Manifold:
         z = _back_at(y, h, zb, tilt)
         if rail_r:
-            band = _arc_band(rail_r, 2 * xl + 0.01, rail_t, height, -height / 2, xl, 14)
+            band = _arc_band(rail_r, 2 * xl + 0.01, 0.025, height, -height / 2, xl, 14)
         else:
-            band = box((0, 0, 0), (2 * xl, height, rail_t))
+            band = box((0, 0, 0), (2 * xl, height, 0.025))
         return _tilted(band, tilt, (0, y, z))
 
     if rng.random() < 0.55:  # vertical slats between a low rail and the top rail
@@ -290,21 +330,31 @@ def _dining(rng: np.random.Generator) -> list[Manifold]:
         sh = u(0.035, 0.07)
         for y in np.linspace(y_top, y_low + sh / 2, n):
             parts.append(rail(y, sh if y != y_top else rail_h))
-
-    if rng.random() < 0.3:  # carver arms: front legs rise into arm posts
-        y_arm = h + u(0.2, 0.25)
-        z_arm = _back_at(y_arm, h, zb, tilt)
-        post = _square_post((xl, y_under, zf + 0.04), (xl, y_arm, zf + 0.06), 0.8 * s, 0.7 * s)
-        arm = qhull_rounded_box((xl + 0.005, y_arm + 0.012, (zf + z_arm) / 2), (0.05, 0.025, z_arm - zf + 0.03),
-                                0.01, 8)
-        parts.append(mirrored(union([post, arm])))
     return parts
 
 
-def _office(rng: np.random.Generator) -> list[Manifold]:
+def _carver_arms(rng: np.random.Generator, S: _Seat) -> Manifold:
+    """Carver arms: the front legs rise into arm posts carrying an arm to the back."""
+    y_arm = S.h + rng.uniform(0.2, 0.25)
+    z_arm = _back_at(y_arm, S.h, S.zb, S.tilt)
+    post = _square_post((S.xl, S.h - S.t, S.zf + 0.04), (S.xl, y_arm, S.zf + 0.06), 0.8 * S.s, 0.7 * S.s)
+    arm = qhull_rounded_box((S.xl + 0.005, y_arm + 0.012, (S.zf + z_arm) / 2), (0.05, 0.025, z_arm - S.zf + 0.03),
+                            0.01, 8)
+    return mirrored(union([post, arm]))
+
+
+def _dining(rng: np.random.Generator) -> list[Manifold]:
+    """A dining chair: apron and stretchers, a tall slatted back on two posts, optional arms."""
+    S, parts = _dining_base(rng)
+    parts += _dining_back(rng, S)
+    if rng.random() < 0.3:
+        parts.append(_carver_arms(rng, S))
+    return parts
+
+
+def _star_base(rng: np.random.Generator) -> tuple[float, list[Manifold]]:
+    """A hub on five arms (flat or round) with casters; the hub's height."""
     u = rng.uniform
-    h = u(0.44, 0.52)
-    w, d = u(0.46, 0.52), u(0.44, 0.5)
     R = u(0.29, 0.34)
     caster_r = u(0.025, 0.032)
     hub_y = 2 * caster_r + u(0.04, 0.07)
@@ -327,26 +377,35 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
             qhull_rounded_box(caster_c + [0, caster_r * 0.5, 0.0], (0.04, caster_r * 1.2, 0.04), 0.01, 8),
             cylinder_between(caster_c - [0.018, 0, 0], caster_c + [0.018, 0, 0], caster_r, segments=16)])
         parts.append(caster if k == 0 else mirrored(caster))
+    return hub_y, parts
 
+
+def _office_seat(rng: np.random.Generator, h: float, w: float, d: float, hub_y: float) -> tuple[float, list[Manifold]]:
+    """The gas column (with an optional cover), the mechanism and a contoured seat with a rounded
+    front lip; the mechanism's height."""
+    u = rng.uniform
     seat_t = u(0.07, 0.1)
     y_mech = h - seat_t - 0.03
-    parts.append(cylinder_between((0, hub_y, 0), (0, y_mech, 0), 0.024, segments=_ROUND))
+    parts = [cylinder_between((0, hub_y, 0), (0, y_mech, 0), 0.024, segments=_ROUND)]
     if rng.random() < 0.6:
         parts.append(cylinder_between((0, hub_y + 0.03, 0), (0, hub_y + u(0.12, 0.2), 0), u(0.035, 0.045),
                                       segments=_ROUND))
     parts.append(qhull_rounded_box((0, y_mech, 0.02), (0.2, 0.05, 0.24), 0.012, 8))
-    # contoured seat: a slab with a rounded front lip
     parts.append(qhull([_cushion((0, h - seat_t / 2, 0.01), (w, seat_t, d - 0.04), seat_t * 0.45),
                         _cushion((0, h - seat_t / 2 - 0.01, -d / 2 + 0.04), (w - 0.04, seat_t, 0.08), seat_t * 0.48)]))
+    return y_mech, parts
 
-    # back on a spine from the mechanism
+
+def _office_back(rng: np.random.Generator, h: float, d: float, y_mech: float) -> list[Manifold]:
+    """A back with side wings on a spine from the mechanism, and an optional headrest on a stalk."""
+    u = rng.uniform
     tilt = u(5.0, 15.0)
     b_low, b_h = h + u(0.05, 0.12), u(0.42, 0.62)
     bw = u(0.4, 0.48)
     zb0 = d / 2 + u(0.0, 0.04)
     y_spine = b_low + 0.08
-    parts.append(qhull_tube([(0, y_mech, 0.1), (0, y_mech - 0.01, zb0 + 0.02),
-                        (0, y_spine, _back_at(y_spine, h, zb0, tilt) + 0.03)], 0.02))
+    parts = [qhull_tube([(0, y_mech, 0.1), (0, y_mech - 0.01, zb0 + 0.02),
+                         (0, y_spine, _back_at(y_spine, h, zb0, tilt) + 0.03)], 0.02)]
     y_mid = b_low + b_h / 2
     z_mid = _back_at(y_mid, h, zb0, tilt)
     bt = u(0.05, 0.08)
@@ -354,14 +413,24 @@ def _office(rng: np.random.Generator) -> list[Manifold]:
     center = _cushion((0, 0, 0), (0.6 * bw, b_h, bt), bt * 0.45)
     wing = _cushion((0.15 * bw, 0, 0), (0.3 * bw, b_h * 0.94, bt), bt * 0.45).rotate((0, -wing_angle, 0))
     wing = wing.translate((0.15 * bw, 0, -0.015))
-    pad = union([center, mirrored(wing)])
-    parts.append(_tilted(pad, tilt, (0, y_mid, z_mid)))
+    parts.append(_tilted(union([center, mirrored(wing)]), tilt, (0, y_mid, z_mid)))
     if rng.random() < 0.4:  # headrest on a stalk
         y_head = b_low + b_h + u(0.1, 0.14)
         z_head = _back_at(y_head, h, zb0, tilt)
         parts.append(cylinder_between((0, b_low + b_h - 0.05, _back_at(b_low + b_h - 0.05, h, zb0, tilt) + 0.03),
                                       (0, y_head, z_head + 0.03), 0.015, segments=12))
         parts.append(_tilted(_cushion((0, 0, 0), (u(0.24, 0.3), 0.12, 0.06), 0.025), tilt, (0, y_head, z_head)))
+    return parts
+
+
+def _office(rng: np.random.Generator) -> list[Manifold]:
+    """A swivel chair: a five-star base on casters, a contoured seat, a winged back, T-arms."""
+    u = rng.uniform
+    h = u(0.44, 0.52)
+    w, d = u(0.46, 0.52), u(0.44, 0.5)
+    hub_y, parts = _star_base(rng)
+    y_mech, seat = _office_seat(rng, h, w, d, hub_y)
+    parts += seat + _office_back(rng, h, d, y_mech)
     if rng.random() < 0.65:  # T-arms: a post from under the seat and a pad
         xa = w / 2 + u(0.0, 0.03)
         y_arm = h + u(0.18, 0.24)
@@ -422,42 +491,47 @@ def _tubular(rng: np.random.Generator, sled: bool) -> list[Manifold]:
     return parts
 
 
-def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
-    """An upholstered club chair or an open wooden armchair."""
+def _club(rng: np.random.Generator) -> list[Manifold]:
+    """An upholstered club chair: a base on legs or a plinth, a seat cushion between wide arms, a
+    thick leaning back, optional back cushion and wings."""
     u = rng.uniform
-    if club:
-        w, d = u(0.7, 0.9), u(0.7, 0.85)
-        arm_w = u(0.1, 0.2)
-        y_arm = u(0.55, 0.68)
-        h = u(0.4, 0.46)
-        legs = rng.random() < 0.6
-        y0 = u(0.08, 0.16) if legs else 0.0
-        parts = []
-        if legs:
-            x, z = w / 2 - 0.05, d / 2 - 0.05
-            style = str(rng.choice(["round", "square"]))
-            parts += [mirrored(_leg(style, (x, y0 + 0.01, z_), (x, 0.0, z_), 0.04)) for z_ in (-z, z)]
-        else:
-            parts.append(qhull_rounded_box((0, 0.03, 0), (w - 0.06, 0.06, d - 0.06), 0.01, 8))
-        base_t = h - 0.1 - y0
-        parts.append(_cushion((0, y0 + base_t / 2, 0), (w, base_t, d), 0.03))
-        parts.append(_cushion((0, h - 0.05, -0.03), (w - 2 * arm_w + 0.01, 0.12, d - 0.14), 0.04))
-        parts.append(mirrored(_cushion((w / 2 - arm_w / 2, (y0 + y_arm) / 2, 0), (arm_w, y_arm - y0, d),
-                                       min(0.05, arm_w * 0.4))))
-        tilt = u(8.0, 16.0)
-        bh = u(0.8, 0.98) - y0
-        bt = u(0.14, 0.22)
-        back = _cushion((0, 0, 0), (w, bh, bt), 0.05)
-        parts.append(_tilted(back, tilt, (0, y0 + bh / 2, d / 2 - bt / 2 + 0.03)))
-        if rng.random() < 0.5:  # back cushion
-            parts.append(_tilted(_cushion((0, 0, 0), (w - 2 * arm_w, bh * 0.55, 0.12), 0.05), tilt,
-                                 (0, h + bh * 0.25, d / 2 - bt - 0.04)))
-        if rng.random() < 0.4:  # wings
-            wing = _cushion((w / 2 - 0.05, 0, 0), (0.1, 0.3, 0.3), 0.04)
-            parts.append(mirrored(_tilted(wing, tilt, (0, y0 + bh - 0.2, d / 2 - 0.2))))
-        return parts
-    # open wooden armchair: upright or lounge, arm posts on the front legs or set back, open,
-    # panelled or spindled sides, padded or slatted back
+    w, d = u(0.7, 0.9), u(0.7, 0.85)
+    arm_w = u(0.1, 0.2)
+    y_arm = u(0.55, 0.68)
+    h = u(0.4, 0.46)
+    legs = rng.random() < 0.6
+    y0 = u(0.08, 0.16) if legs else 0.0
+    parts = []
+    if legs:
+        x, z = w / 2 - 0.05, d / 2 - 0.05
+        style = str(rng.choice(["round", "square"]))
+        parts += [mirrored(_leg(style, (x, y0 + 0.01, z_), (x, 0.0, z_), 0.04)) for z_ in (-z, z)]
+    else:
+        parts.append(qhull_rounded_box((0, 0.03, 0), (w - 0.06, 0.06, d - 0.06), 0.01, 8))
+    base_t = h - 0.1 - y0
+    parts.append(_cushion((0, y0 + base_t / 2, 0), (w, base_t, d), 0.03))
+    parts.append(_cushion((0, h - 0.05, -0.03), (w - 2 * arm_w + 0.01, 0.12, d - 0.14), 0.04))
+    parts.append(mirrored(_cushion((w / 2 - arm_w / 2, (y0 + y_arm) / 2, 0), (arm_w, y_arm - y0, d),
+                                   min(0.05, arm_w * 0.4))))
+    tilt = u(8.0, 16.0)
+    bh = u(0.8, 0.98) - y0
+    bt = u(0.14, 0.22)
+    back = _cushion((0, 0, 0), (w, bh, bt), 0.05)
+    parts.append(_tilted(back, tilt, (0, y0 + bh / 2, d / 2 - bt / 2 + 0.03)))
+    if rng.random() < 0.5:  # back cushion
+        parts.append(_tilted(_cushion((0, 0, 0), (w - 2 * arm_w, bh * 0.55, 0.12), 0.05), tilt,
+                             (0, h + bh * 0.25, d / 2 - bt - 0.04)))
+    if rng.random() < 0.4:  # wings
+        wing = _cushion((w / 2 - 0.05, 0, 0), (0.1, 0.3, 0.3), 0.04)
+        parts.append(mirrored(_tilted(wing, tilt, (0, y0 + bh - 0.2, d / 2 - 0.2))))
+    return parts
+
+
+def _open_frame(rng: np.random.Generator) -> tuple[_Seat, float, float, float, list[Manifold]]:
+    """An open wooden armchair's frame, upright or lounge: the seat rail, arm posts on the front
+    legs or set back, back posts, arms; its layout, the frame rail's top, the arm height and the
+    arm post's z."""
+    u = rng.uniform
     lounge = rng.random() < 0.4
     h = u(0.36, 0.41) if lounge else u(0.42, 0.46)
     w, d = u(0.56, 0.68), (u(0.54, 0.64) if lounge else u(0.5, 0.58))
@@ -467,6 +541,7 @@ def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
     tilt = u(14.0, 24.0) if lounge else u(6.0, 14.0)
     hb = u(0.4, 0.55)
     t_cushion = u(0.07, 0.14)
+    S = _Seat(h, w, d, t_cushion, s, "square", True, xl, zf, zb, tilt, hb)
     y_frame = h - t_cushion - 0.025  # the frame rail's top is 5 mm inside the cushion
     parts = [box((0, y_frame, 0), (w - 0.02, 0.06, d - 0.02))]
     z_post = zf + (0.0 if rng.random() < 0.5 else u(0.08, 0.16))
@@ -481,33 +556,54 @@ def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
     z_arm_back = _back_at(y_arm, h, zb, tilt)
     arm_w = u(0.05, 0.12)
     arm = qhull_rounded_box((xl + arm_w / 2 - s / 2, y_arm + 0.012, (zf + z_arm_back) / 2 - 0.02),
-                       (arm_w, 0.025, z_arm_back - zf + 0.1), 0.01, 8)
+                            (arm_w, 0.025, z_arm_back - zf + 0.1), 0.01, 8)
     parts.append(mirrored(arm))
+    return S, y_frame, y_arm, z_post, parts
+
+
+def _open_sides(rng: np.random.Generator, S: _Seat, y_frame: float, y_arm: float, z_post: float) -> list[Manifold]:
+    """Open sides (a side stretcher), a panel, or spindles under the arms."""
+    xl, zf, zb = S.xl, S.zf, S.zb
     sides = str(rng.choice(["open", "panel", "spindles"]))
     if sides == "panel":
-        parts.append(mirrored(box((xl, (0.12 + y_arm) / 2, (zf + zb) / 2), (0.02, y_arm - 0.12, zb - zf))))
-    else:
-        parts += _stretchers("side", xl, zf, zb, u(0.12, 0.2), 0.7 * s)
-        if sides == "spindles":
-            n = int(rng.integers(2, 5))
-            for z in np.linspace(z_post + 0.06, z_arm_back - 0.06, n):
-                parts.append(mirrored(cylinder_between((xl, y_frame, z), (xl, y_arm + 0.005, z), 0.009, segments=12)))
-    parts.append(_cushion((0, h - t_cushion / 2, -0.01), (w - 2 * s - 0.01, t_cushion, d - 0.04), 0.035))
+        return [mirrored(box((xl, (0.12 + y_arm) / 2, (zf + zb) / 2), (0.02, y_arm - 0.12, zb - zf)))]
+    parts = _stretchers("side", xl, zf, zb, rng.uniform(0.12, 0.2), 0.7 * S.s)
+    if sides == "spindles":
+        n = int(rng.integers(2, 5))
+        z_arm_back = _back_at(y_arm, S.h, zb, S.tilt)
+        for z in np.linspace(z_post + 0.06, z_arm_back - 0.06, n):
+            parts.append(mirrored(cylinder_between((xl, y_frame, z), (xl, y_arm + 0.005, z), 0.009, segments=12)))
+    return parts
+
+
+def _open_back(rng: np.random.Generator, S: _Seat) -> list[Manifold]:
+    """The seat cushion, then a padded back, or a top rail over vertical slats."""
+    u, h, hb, xl, zb, tilt, s = rng.uniform, S.h, S.hb, S.xl, S.zb, S.tilt, S.s
+    parts = [_cushion((0, h - S.t / 2, -0.01), (S.w - 2 * s - 0.01, S.t, S.d - 0.04), 0.035)]
     bh = hb - u(0.05, 0.12)
     y_mid = h + hb - bh / 2 - 0.01
     z_mid = _back_at(y_mid, h, zb, tilt)
     if rng.random() < 0.6:
-        back_pad = _cushion((0, 0, 0), (w - 2 * s + 0.01, bh, u(0.05, 0.09)), 0.025)
+        back_pad = _cushion((0, 0, 0), (S.w - 2 * s + 0.01, bh, u(0.05, 0.09)), 0.025)
         parts.append(_tilted(back_pad, tilt, (0, y_mid, z_mid)))
-    else:  # top rail and vertical slats
-        y_rail = h + hb - 0.045
-        parts.append(_tilted(box((0, 0, 0), (2 * xl, 0.07, 0.025)), tilt, (0, y_rail, _back_at(y_rail, h, zb, tilt))))
-        n = int(rng.integers(3, 7))
-        y0, y1 = h + 0.02, h + hb - 0.06
-        for x in np.linspace(-xl + 0.06, xl - 0.06, n):
-            parts.append(_tilted(box((0, 0, 0), (0.035, (y1 - y0) / np.cos(np.radians(tilt)), 0.018)), tilt,
-                                 (x, (y0 + y1) / 2, _back_at((y0 + y1) / 2, h, zb, tilt))))
+        return parts
+    y_rail = h + hb - 0.045
+    parts.append(_tilted(box((0, 0, 0), (2 * xl, 0.07, 0.025)), tilt, (0, y_rail, _back_at(y_rail, h, zb, tilt))))
+    n = int(rng.integers(3, 7))
+    y0, y1 = h + 0.02, h + hb - 0.06
+    for x in np.linspace(-xl + 0.06, xl - 0.06, n):
+        parts.append(_tilted(box((0, 0, 0), (0.035, (y1 - y0) / np.cos(np.radians(tilt)), 0.018)), tilt,
+                             (x, (y0 + y1) / 2, _back_at((y0 + y1) / 2, h, zb, tilt))))
     return parts
+
+
+def _armchair(rng: np.random.Generator, club: bool) -> list[Manifold]:
+    """An upholstered club chair or an open wooden armchair (open, panelled or spindled sides,
+    padded or slatted back)."""
+    if club:
+        return _club(rng)
+    S, y_frame, y_arm, z_post, parts = _open_frame(rng)
+    return parts + _open_sides(rng, S, y_frame, y_arm, z_post) + _open_back(rng, S)
 
 
 def _bar_stool(rng: np.random.Generator) -> list[Manifold]:
