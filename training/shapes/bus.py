@@ -204,10 +204,9 @@ def _flank_wedge(s: BusSpec, y0: float, y1: float, d0: float, d1: float, z0: flo
     return mirrored(prism_z(wedge, z0 - 1, z1 + 1))
 
 
-def _section_features(body: Manifold, s: BusSpec, z0: float, z1: float, first: bool, last: bool) -> Manifold:
-    hw = s.width / 2
-    sides = [(1, 0, 0), (-1, 0, 0)]
-    doors = [d for d in s.doors if z0 <= d[0] and d[1] <= z1]
+def _cut_windows(body: Manifold, s: BusSpec, z0: float, z1: float, first: bool, last: bool,
+                 doors: list[tuple[float, float]]) -> Manifold:
+    """The side window bands of a section, interrupted by its doors on the lower deck."""
     front_gap = s.bonnet + s.rake + 0.5 if (first and s.front == "snout") else (s.rake + 0.35 if first else 0.25)
     wz0, wz1 = z0 + front_gap, z1 - (0.45 if last else 0.25)
     cutters = []
@@ -217,59 +216,90 @@ def _section_features(body: Manifold, s: BusSpec, z0: float, z1: float, first: b
         panes = union(_window_boxes(_free_spans(top_z0, wz1, blocked), s.pitch, s.pillar, y0, y1))
         # glass deeper at the bottom (see GLASS_LEAN), so the band reads
         cutters.append(panes ^ _flank_wedge(s, y0, y1, 0.04 + _tilt(y1 - y0), 0.04, z0, z1))
-    body = body - union(cutters)
-    if doors:
-        top = s.bands[0][1]
-        door_boxes = [box([0, (s.floor + 0.12 + top) / 2, (a + b) / 2], [2 * hw + 1, top - s.floor - 0.12, b - a])
-                      for a, b in doors]
-        # a door leaf split in two: a mullion 0.04 below the flank keeps the opening readable; cut
-        # from the body itself, it stays inside wherever the front face leans back
-        core = Manifold.batch_boolean([body.translate((d, 0.0, 0.0)) for d in (-0.04, 0.04)], OpType.Intersect)
-        body = recess(body, union(door_boxes), 0.1, sides)
-        mullions = [box([0, (s.floor + 0.1 + top) / 2, (a + b) / 2], [2 * hw + 1, top - s.floor - 0.1, 0.06])
-                    for a, b in doors]
-        body = union([body, core ^ union(mullions)])
-    if s.bays and first:
-        a, b = s.axles[0] + s.tyre_r + 0.35, s.axles[-1] - s.tyre_r - 0.35
-        if len(s.axles) == 3:
-            b = s.axles[1] - s.tyre_r - 0.35
-        n = max(1, int(round((b - a) / 1.6)))
-        edges = np.linspace(a, b, n + 1)
-        bays = [box([0, (s.floor + 0.25 + s.bands[0][0] - 0.3) / 2, (lo + hi) / 2],
-                    [2 * hw + 1, s.bands[0][0] - 0.55 - s.floor, hi - lo - 0.1])
-                for lo, hi in zip(edges[:-1], edges[1:], strict=True)]
-        y0, y1 = s.floor + 0.25, s.bands[0][0] - 0.3
-        body = body - (union(bays) ^ _flank_wedge(s, y0, y1, 0.03 + 0.6 * _tilt(y1 - y0), 0.03, z0, z1))
-    if s.rub_rails:
-        # stopping short of the rounded corners, where a groove would run into the windscreen cut
-        rails = [box([0, y, (z0 + z1) / 2], [2 * hw + 1, 0.08, z1 - z0 - 0.8]) for y in s.rub_rails]
-        body = recess(body, union(rails), 0.04, sides)
-    if first:
-        zb, yb, zt, yt = _screen_line(s, z0)
-        slope = (zt - zb) / (yt - yb)
-        panes = []
-        for y0, y1 in s.screens:
-            # glass deeper at the bottom (see GLASS_LEAN)
-            f0, f1 = zb + slope * (y0 - yb), zb + slope * (y1 - yb)
-            side = section([(f0 - 1, y0), (f0 + 0.05 + _tilt(y1 - y0), y0), (f1 + 0.05, y1), (f1 - 1, y1)])
-            panes.append(prism_x(side, -hw, hw))
-        # framed by the body outline inset all round, clear of the door and window recesses
-        body = body - (union(panes) ^ prism_z(_outline(s, 0.15), z0 - 1, z1))
-        zf = z0 + s.bonnet if s.front == "snout" else z0
-        shields = []
-        if s.display:
-            y0, y1 = s.display
-            shields.append(box([0, (y0 + y1) / 2, zt - 0.5], [2 * (hw - 0.4), y1 - y0, 2.0]))
-        if s.front != "hood":
-            shields.append(mirrored(box([hw - 0.15 - 0.22, s.lamp_y, zf + 0.3 - 1.0], [0.44, 0.2, 2.0])))
-        if shields:
-            body = recess(body, union(shields), 0.05 * np.hypot(1.0, slope), [(0, 0, -1)])
-    if last and s.rear_screen:
+    return body - union(cutters)
+
+
+def _cut_doors(body: Manifold, s: BusSpec, doors: list[tuple[float, float]]) -> Manifold:
+    """Door recesses, each leaf split in two by a mullion."""
+    hw, top = s.width / 2, s.bands[0][1]
+    door_boxes = [box([0, (s.floor + 0.12 + top) / 2, (a + b) / 2], [2 * hw + 1, top - s.floor - 0.12, b - a])
+                  for a, b in doors]
+    # a door leaf split in two: a mullion 0.04 below the flank keeps the opening readable; cut
+    # from the body itself, it stays inside wherever the front face leans back
+    core = Manifold.batch_boolean([body.translate((d, 0.0, 0.0)) for d in (-0.04, 0.04)], OpType.Intersect)
+    body = recess(body, union(door_boxes), 0.1, [(1, 0, 0), (-1, 0, 0)])
+    mullions = [box([0, (s.floor + 0.1 + top) / 2, (a + b) / 2], [2 * hw + 1, top - s.floor - 0.1, 0.06])
+                for a, b in doors]
+    return union([body, core ^ union(mullions)])
+
+
+def _cut_bays(body: Manifold, s: BusSpec, z0: float, z1: float) -> Manifold:
+    """Luggage bay doors between the axles."""
+    hw = s.width / 2
+    a, b = s.axles[0] + s.tyre_r + 0.35, s.axles[-1] - s.tyre_r - 0.35
+    if len(s.axles) == 3:
+        b = s.axles[1] - s.tyre_r - 0.35
+    n = max(1, int(round((b - a) / 1.6)))
+    edges = np.linspace(a, b, n + 1)
+    bays = [box([0, (s.floor + 0.25 + s.bands[0][0] - 0.3) / 2, (lo + hi) / 2],
+                [2 * hw + 1, s.bands[0][0] - 0.55 - s.floor, hi - lo - 0.1])
+            for lo, hi in zip(edges[:-1], edges[1:], strict=True)]
+    y0, y1 = s.floor + 0.25, s.bands[0][0] - 0.3
+    return body - (union(bays) ^ _flank_wedge(s, y0, y1, 0.03 + 0.6 * _tilt(y1 - y0), 0.03, z0, z1))
+
+
+def _cut_front(body: Manifold, s: BusSpec, z0: float, z1: float) -> Manifold:
+    """The windscreen panes, framed by the body outline; the destination display and lamp recesses."""
+    hw = s.width / 2
+    zb, yb, zt, yt = _screen_line(s, z0)
+    slope = (zt - zb) / (yt - yb)
+    panes = []
+    for y0, y1 in s.screens:
+        # glass deeper at the bottom (see GLASS_LEAN)
+        f0, f1 = zb + slope * (y0 - yb), zb + slope * (y1 - yb)
+        side = section([(f0 - 1, y0), (f0 + 0.05 + _tilt(y1 - y0), y0), (f1 + 0.05, y1), (f1 - 1, y1)])
+        panes.append(prism_x(side, -hw, hw))
+    # framed by the body outline inset all round, clear of the door and window recesses
+    body = body - (union(panes) ^ prism_z(_outline(s, 0.15), z0 - 1, z1))
+    zf = z0 + s.bonnet if s.front == "snout" else z0
+    shields = []
+    if s.display:
+        y0, y1 = s.display
+        shields.append(box([0, (y0 + y1) / 2, zt - 0.5], [2 * (hw - 0.4), y1 - y0, 2.0]))
+    if s.front != "hood":
+        shields.append(mirrored(box([hw - 0.15 - 0.22, s.lamp_y, zf + 0.3 - 1.0], [0.44, 0.2, 2.0])))
+    if shields:
+        body = recess(body, union(shields), 0.05 * np.hypot(1.0, slope), [(0, 0, -1)])
+    return body
+
+
+def _cut_rear(body: Manifold, s: BusSpec, z1: float) -> Manifold:
+    """The rear screen (where there is one) and the tail lamps."""
+    hw = s.width / 2
+    if s.rear_screen:
         y0, y1 = s.rear_screen
         body = recess(body, box([0, (y0 + y1) / 2, z1 + 0.5], [2 * (hw - 0.2), y1 - y0, 1.6]), 0.06, [(0, 0, 1)])
+    tails = mirrored(box([hw - 0.12 - 0.12, s.floor + 0.75, z1 + 0.5], [0.24, 0.35, 1.6]))
+    return recess(body, tails, 0.04, [(0, 0, 1)])
+
+
+def _section_features(body: Manifold, s: BusSpec, z0: float, z1: float, first: bool, last: bool) -> Manifold:
+    """A body section's windows, doors, luggage bays, rub rails, and on the first and last ones
+    the windscreen and lamps, the rear screen and tail lamps."""
+    doors = [d for d in s.doors if z0 <= d[0] and d[1] <= z1]
+    body = _cut_windows(body, s, z0, z1, first, last, doors)
+    if doors:
+        body = _cut_doors(body, s, doors)
+    if s.bays and first:
+        body = _cut_bays(body, s, z0, z1)
+    if s.rub_rails:
+        # stopping short of the rounded corners, where a groove would run into the windscreen cut
+        rails = [box([0, y, (z0 + z1) / 2], [s.width + 1, 0.08, z1 - z0 - 0.8]) for y in s.rub_rails]
+        body = recess(body, union(rails), 0.04, [(1, 0, 0), (-1, 0, 0)])
+    if first:
+        body = _cut_front(body, s, z0, z1)
     if last:
-        tails = mirrored(box([hw - 0.12 - 0.12, s.floor + 0.75, z1 + 0.5], [0.24, 0.35, 1.6]))
-        body = recess(body, tails, 0.04, [(0, 0, 1)])
+        body = _cut_rear(body, s, z1)
     return body
 
 
