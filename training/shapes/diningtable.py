@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from .mesh_tools import refined_mesh
+from .mesh_tools import refined_variant
 from .parts import CrossSection, Manifold, box, cylinder_between, extrude_profile_x, hull, union, with_mirrors
 
 VARIANTS: tuple[str, ...] = ("four_leg", "six_leg", "round_pedestal", "oval", "trestle", "square")
@@ -372,6 +372,4 @@ _MAKERS = {"four_leg": make_four_leg, "six_leg": make_six_leg, "round_pedestal":
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One dining table of ``variant`` (see VARIANTS), in metres, +Y up, long side along X."""
-    if variant not in _MAKERS:
-        raise ValueError(f"unknown diningtable variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return refined_mesh(_MAKERS[variant](rng), MIN_VERTICES)
+    return refined_variant(_MAKERS, "diningtable", variant, rng, MIN_VERTICES)

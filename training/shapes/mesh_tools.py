@@ -17,6 +17,8 @@ is kept.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Mapping
+
 import numpy as np
 import trimesh
 
@@ -405,3 +407,12 @@ def _is_closed(faces: np.ndarray) -> bool:
     fwd, rev = e[:, 0] * n + e[:, 1], e[:, 1] * n + e[:, 0]
     return bool((e[:, 0] != e[:, 1]).all() and len(np.unique(fwd)) == len(fwd)
                 and np.array_equal(np.sort(fwd), np.sort(rev)))
+
+
+def refined_variant(makers: Mapping[str, Callable[[np.random.Generator], Manifold]], category: str, variant: str,
+                    rng: np.random.Generator, min_vertices: int) -> trimesh.Trimesh:
+    """The ``refined_mesh`` of the solid that ``makers[variant]`` builds; ``ValueError`` naming the
+    known variants for any other."""
+    if variant not in makers:
+        raise ValueError(f"unknown {category} variant {variant!r}; expected one of {', '.join(makers)}")
+    return refined_mesh(makers[variant](rng), min_vertices)

@@ -15,7 +15,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import trimesh
 
-from .mesh_tools import refined_mesh
+from .mesh_tools import refined_variant
 from .parts import (
     Manifold,
     box,
@@ -348,6 +348,4 @@ _MAKERS = {"two_seat": make_two_seat, "three_seat": make_three_seat, "sectional"
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One sofa of ``variant`` (see VARIANTS), in metres, +Y up, seats along X, front towards -Z."""
-    if variant not in _MAKERS:
-        raise ValueError(f"unknown sofa variant {variant!r}; expected one of {', '.join(VARIANTS)}")
-    return refined_mesh(_MAKERS[variant](rng), MIN_VERTICES)
+    return refined_variant(_MAKERS, "sofa", variant, rng, MIN_VERTICES)
