@@ -66,6 +66,16 @@ def tiny_data() -> Path:
     return out
 
 
+@functools.cache
+def tiny_photo_data() -> Path:
+    """The tiny graph's data with half the samples photo-like (so with clean-render targets)."""
+    from training.data.write import DataSettings, write_dataset
+
+    out = ROOT / "photo-data"
+    write_dataset(tiny_graph(), out, DataSettings(count=N_SAMPLES, seed=0, shard_size=20, photo=0.5), workers=1)
+    return out
+
+
 def tiny_config(**overrides):
     from training.learn.train import preset
 

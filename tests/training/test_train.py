@@ -238,3 +238,48 @@ def test_the_autoencoder_draws_the_clean_renders_of_photo_like_samples():
     assert T.PRESETS["standard"].cae_target == "clean" and T.PRESETS["paper"].cae_target == "input"
     with pytest.raises(T.TrainError, match="cae_target"):
         T.preset("fast", cae_target="photo")
+
+
+def test_heads_on_clean_fit_the_heads_on_the_renders_on_white(tmp_path):
+    from training.data.dataset import load_dataset
+    from training.learn.engine import encode
+
+    data = S.tiny_photo_data()
+    train_set = load_dataset(data).train()
+    assert 0 < (train_set.background == 0).sum() < len(train_set)
+    config = S.tiny_config(cae_epochs=1, classifier_epochs=1, regressor_epochs=1, finetune_epochs=1,
+                           latent_norm=True, mirror_augment=False, heads_on="clean", align_weight=1.0)
+    log = T.train(data, tmp_path, config, progress=False)
+    assert log["stages"]["finetune"]["epochs"]
+    models, recorded = T.load_weights(tmp_path, "paper")  # the heads as their own stages left them
+    assert (recorded["train"]["heads_on"], recorded["train"]["align_weight"]) == ("clean", 1.0)
+    z = encode(models["cae"].encoder, train_set.images)
+    clean = torch.from_numpy(train_set.background == 0)
+    torch.testing.assert_close(models["classifier"].norm.mean, z[clean].mean(0), atol=1e-5, rtol=1e-4)
+    assert not torch.allclose(models["classifier"].norm.mean, z.mean(0), atol=1e-5)
+    with pytest.raises(T.TrainError, match="heads_on"):
+        T.preset("fast", heads_on="photo")
+    with pytest.raises(T.TrainError, match="align_weight"):
+        T.preset("fast", align_weight=-1.0)
+
+
+def test_joint_losses_take_the_heads_on_their_rows_and_align_on_the_clean_latent():
+    from training.learn.engine import joint_losses
+    from training.learn.nets import build_classifier_loss, build_regressor_loss
+
+    torch.manual_seed(0)
+    models = T.build_models(3)
+    losses = {"classifier": build_classifier_loss("cross_entropy"),
+              "regressor": build_regressor_loss(models["regressor"])}
+    x, y = torch.rand(4, 1, 220, 220) * 2 - 1, torch.rand(4, 1, 220, 220) * 2 - 1
+    label, kappa = torch.tensor([0, 1, 2, 0]), torch.zeros(4, 99)
+    with torch.no_grad():
+        rec, cls, reg, _, align = joint_losses(models, losses, x, label, kappa, y, torch.zeros(4, dtype=torch.bool),
+                                               align=True)
+        assert float(cls) == float(reg) == 0.0  # no row for the heads
+        z, anchor = models["cae"].encoder(x), models["cae"].encoder(y)
+        assert float(align) == pytest.approx(float(torch.nn.functional.mse_loss(z, anchor)), rel=1e-5)
+        rows = torch.tensor([True, False, True, False])
+        _, cls2, _, logits, _ = joint_losses(models, losses, x, label, kappa, y, rows)
+        assert float(cls2) == pytest.approx(float(losses["classifier"](logits[rows], label[rows])), rel=1e-5)
+        assert float(joint_losses(models, losses, x, label, kappa, x, align=True)[4]) == 0.0  # its own clean render

@@ -16,6 +16,7 @@ LABEL_MARGIN_HELP = ("keep a draw only if its mesh is nearer to its node than M 
 PRESET_NAMES = ("fast", "standard", "paper")
 CLASSIFIER_LOSSES = ("multilabel_soft_margin", "cross_entropy")
 CAE_TARGETS = ("input", "clean")
+HEADS_ON = ("all", "clean")
 
 
 def progress_bar(desc: str, total: int, unit: str = "node"):
@@ -69,6 +70,13 @@ def training_options(p: argparse.ArgumentParser) -> None:
                    help="what the autoencoder draws: input (the image, the paper's) or clean (the sample's clean "
                         "render, where the data set has photo-like samples; default: the preset's, clean in fast and "
                         "standard)")
+    p.add_argument("--heads-on", choices=HEADS_ON, default=None,
+                   help="the samples the classifier and regressor learn from: all, or clean (the renders on white "
+                        "only; photo-like ones then shape the latent through the autoencoder; beyond the paper; "
+                        "default all)")
+    p.add_argument("--align-weight", type=float, default=None, metavar="W",
+                   help="joint stage: weight of the distance of each latent from its clean render's latent (beyond "
+                        "the paper; needs clean-render targets; default 0, off)")
     p.add_argument("--threads", type=int, default=None, help="torch threads (default 1)")
 
 
@@ -118,4 +126,5 @@ def train_config(args: argparse.Namespace):
                   head_batch_size=args.head_batch_size, classifier_loss=args.classifier_loss,
                   latent_norm=args.latent_norm, finetune_epochs=args.finetune_epochs,
                   encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None,
-                  cae_target=args.cae_target, threads=args.threads)
+                  cae_target=args.cae_target, heads_on=args.heads_on, align_weight=args.align_weight,
+                  threads=args.threads)

@@ -152,6 +152,10 @@ def _options(manifest: dict[str, Any]) -> str:
     channels = cfg.get("encoder_channels")
     if channels and list(channels) != [8, 16, 32]:
         parts.append("encoder " + "/".join(str(c) for c in channels))
+    if cfg.get("heads_on", "all") != "all":
+        parts.append(f"heads on {cfg['heads_on']} samples")
+    if cfg.get("align_weight"):
+        parts.append(f"latent alignment {cfg['align_weight']:g}")
     gain = (manifest.get("blend") or {}).get("gain", 1.0)
     if gain != 1.0:
         parts.append(f"blend gain {gain:g}")

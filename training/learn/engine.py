@@ -138,23 +138,40 @@ def head_loss(head: nn.Module, loss_fn: nn.Module, latents: torch.Tensor, target
 
 
 def joint_losses(models: dict[str, nn.Module], losses: dict[str, nn.Module], x: torch.Tensor, label: torch.Tensor,
-                 kappa: torch.Tensor, y: torch.Tensor | None = None,
-                 ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
-    """(reconstruction MSE against ``y`` (default x), classifier loss, regressor MSE, logits) of
-    one batch through the shared encoder: the objectives of the joint fine-tuning stage."""
+                 kappa: torch.Tensor, y: torch.Tensor | None = None, heads: torch.Tensor | None = None,
+                 align: bool = False) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:
+    """(reconstruction MSE against ``y`` (default x), classifier loss, regressor MSE, logits,
+    alignment) of one batch through the shared encoder: the objectives of the joint fine-tuning
+    stage. ``heads`` (b,) bool: the rows the heads' losses are taken on (default all; none: 0).
+    ``align``: the alignment term, the MSE of each latent from the latent of its clean render ``y``
+    (held fixed), so that a photo-like picture lands where its clean render does; else 0."""
     z = models["cae"].encoder(x)
     logits = models["classifier"](z)
     rec = nn.functional.mse_loss(models["cae"].decoder(z), x if y is None else y)
-    return rec, losses["classifier"](logits, label), losses["regressor"](models["regressor"](z), kappa), logits
+    zero = rec.new_zeros(())
+    rows = slice(None) if heads is None else heads
+    if heads is not None and not bool(heads.any()):
+        cls = reg = zero
+    else:
+        cls = losses["classifier"](logits[rows], label[rows])
+        reg = losses["regressor"](models["regressor"](z[rows]), kappa[rows])
+    alignment = zero
+    if align and y is not None:
+        with torch.no_grad():
+            anchor = models["cae"].encoder(y)
+        alignment = nn.functional.mse_loss(z, anchor)
+    return rec, cls, reg, logits, alignment
 
 
 def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module], images: np.ndarray,
                       labels: torch.Tensor, kappa: torch.Tensor, optimizer: torch.optim.Optimizer, batch_size: int,
                       generator: torch.Generator, weights: tuple[float, float, float],
-                      clip: float | None = None, mirror: bool = False, targets: np.ndarray | None = None) -> float:
-    """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg``, encoder, decoder and both heads
-    trained together (gradient norm clipped to ``clip``; the reconstruction drawn against
-    ``targets`` where given); mean weighted loss."""
+                      clip: float | None = None, mirror: bool = False, targets: np.ndarray | None = None,
+                      heads: np.ndarray | None = None, align_weight: float = 0.0) -> float:
+    """One epoch of ``w_rec L_rec + w_cls L_cls + w_reg L_reg (+ align_weight L_align)``, encoder,
+    decoder and both heads trained together (gradient norm clipped to ``clip``; the reconstruction
+    drawn against ``targets`` where given; the heads' losses on the rows ``heads`` (n,) bool only,
+    where given; ``joint_losses``); mean weighted loss."""
     for m in models.values():
         m.train()
 
@@ -162,8 +179,10 @@ def train_joint_epoch(models: dict[str, nn.Module], losses: dict[str, nn.Module]
         flips = _flips(idx, generator, mirror)
         x = image_batch(images, idx, flips)
         y = None if targets is None else image_batch(targets, idx, flips)
-        parts = joint_losses(models, losses, x, labels[idx], kappa[idx], y)[:3]
-        return weights[0] * parts[0] + weights[1] * parts[1] + weights[2] * parts[2]
+        rows = None if heads is None else torch.from_numpy(heads)[idx]
+        rec, cls, reg, _, alignment = joint_losses(models, losses, x, labels[idx], kappa[idx], y, rows,
+                                                   align=align_weight > 0)
+        return weights[0] * rec + weights[1] * cls + weights[2] * reg + align_weight * alignment
 
     return _optimise(len(images), batch_size, generator, optimizer, batch_loss, clip=clip)
 
@@ -178,7 +197,7 @@ def joint_test(models: dict[str, nn.Module], losses: dict[str, nn.Module], image
     sums = np.zeros(4)
     for idx in batches(len(images), batch_size):
         y = None if targets is None else image_batch(targets, idx)
-        rec, cls, reg, logits = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx], y)
+        rec, cls, reg, logits, _ = joint_losses(models, losses, image_batch(images, idx), labels[idx], kappa[idx], y)
         sums += np.array([float(rec), float(cls), float(reg), float((logits.argmax(1) == labels[idx]).sum())
                           / len(idx)]) * len(idx)
     rec, cls, reg, acc = (float(v) for v in sums / max(len(images), 1))

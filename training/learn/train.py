@@ -82,6 +82,7 @@ def default_threads() -> int:
 
 
 CAE_TARGETS = ("input", "clean")
+HEADS_ON = ("all", "clean")
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,14 @@ class TrainConfig:
     #: samples), so the latent holds the shape and not the appearance; the same as "input" on a set
     #: of clean renders alone
     cae_target: str = "input"
+    #: beyond the paper: the samples the heads learn from, in their own stages and the joint one:
+    #: "all", or "clean" (the renders on white only: the photo-like samples then shape the latent
+    #: through the reconstruction, and ``align_weight``, and the heads fit the clean distribution
+    #: as the paper's do; the same as "all" on a set of clean renders alone)
+    heads_on: str = "all"
+    #: beyond the paper: in the joint stage, the weight of the MSE of each latent from its clean
+    #: render's latent (``training.learn.engine.joint_losses``); 0 is off
+    align_weight: float = 0.0
     threads: int = 0  # 0: default_threads()
     checkpoint_seconds: float = 60.0
 
@@ -122,6 +131,10 @@ class TrainConfig:
         if len(self.encoder_channels) != 3 or self.encoder_channels[2] != PAPER_CHANNELS[2]:
             raise TrainError(f"encoder_channels needs 3 widths ending in {PAPER_CHANNELS[2]} (the latent), "
                              f"got {self.encoder_channels}")
+        if self.heads_on not in HEADS_ON:
+            raise TrainError(f"heads_on must be one of {', '.join(HEADS_ON)}, got {self.heads_on!r}")
+        if not self.align_weight >= 0:
+            raise TrainError(f"align_weight must be >= 0, got {self.align_weight}")
         if self.cae_target not in CAE_TARGETS:
             raise TrainError(f"cae_target must be one of {', '.join(CAE_TARGETS)}, got {self.cae_target!r}")
         if len(self.finetune_weights) != 3:
@@ -133,8 +146,11 @@ class TrainConfig:
                 "finetune": self.finetune_epochs}[stage]
 
     def identity(self) -> dict[str, Any]:
-        """The fields that decide the weights (a resumed run must match them)."""
-        return {k: v for k, v in asdict(self).items() if k not in ("threads", "checkpoint_seconds", "preset")}
+        """The fields that decide the weights (a resumed run must match them); options at their
+        defaults are left out, so runs made before an option existed still resume."""
+        defaults = {"heads_on": "all", "align_weight": 0.0}
+        return {k: v for k, v in asdict(self).items()
+                if k not in ("threads", "checkpoint_seconds", "preset") and not (k in defaults and v == defaults[k])}
 
 
 #: fast: tests and CI (``image2mesh build car --preset fast``, 6 models, end to end: ~1 minute);
@@ -310,6 +326,11 @@ def _epoch_done(run: _Run, stage: str, entry: dict[str, Any]) -> None:
     run.save(stage)
 
 
+def _head_rows(config: TrainConfig, data: Dataset) -> np.ndarray:
+    """(n,) bool: the samples of ``data`` the heads learn from (``heads_on``)."""
+    return data.background == 0 if config.heads_on == "clean" else np.ones(len(data), bool)
+
+
 def _cae_targets(config: TrainConfig, data: Dataset) -> np.ndarray | None:
     """What the autoencoder draws from ``data``'s images: None for the images themselves."""
     return data.target if config.cae_target == "clean" else None
@@ -391,14 +412,16 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
     if config.mirror_augment:  # the heads see each training image and its mirror image, with one target
         z = (torch.cat([z[0], encode(encoder, mirrored(train_set.images))]), z[1])
     run.log["latent_seconds"] = round(time.perf_counter() - t0, 3)
+    copies = 2 if config.mirror_augment else 1
+    keep = torch.from_numpy(np.tile(_head_rows(config, train_set), copies))
+    z = (z[0][keep], z[1])
     if config.latent_norm:  # the same statistics on a resume: the same encoder, the same images
         for stage in ("classifier", "regressor"):
             if not run.log["stages"][stage]["done"]:
                 run.models[stage].norm.fit(z[0])
-    copies = 2 if config.mirror_augment else 1
-    targets = {"classifier": (torch.from_numpy(np.tile(train_set.index.astype(np.int64), copies)),
+    targets = {"classifier": (torch.from_numpy(np.tile(train_set.index.astype(np.int64), copies))[keep],
                               torch.from_numpy(test_set.index.astype(np.int64))),
-               "regressor": (torch.from_numpy(np.tile(train_set.kappa.astype(np.float32), (copies, 1))),
+               "regressor": (torch.from_numpy(np.tile(train_set.kappa.astype(np.float32), (copies, 1)))[keep],
                              torch.from_numpy(test_set.kappa.astype(np.float32)))}
     if config.target_norm and not run.log["stages"]["regressor"]["done"]:  # from the same kappas on a resume
         run.models["regressor"].fit_targets(targets["regressor"][0])
@@ -440,7 +463,9 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, losses: dict[str
             loss = train_joint_epoch(run.models, losses, train_set.images, labels[0], kappa[0], run.optimizer,
                                      config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
                                      clip=config.finetune_clip, mirror=config.mirror_augment,
-                                     targets=_cae_targets(config, train_set))
+                                     targets=_cae_targets(config, train_set),
+                                     heads=None if config.heads_on == "all" else _head_rows(config, train_set),
+                                     align_weight=config.align_weight)
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
                 t = joint_test(run.models, losses, test_set.images, labels[1], kappa[1],
