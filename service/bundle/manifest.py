@@ -24,11 +24,11 @@ DECODER = "decoder.onnx"  # optional: the CAE's decoder, for the service's input
 LATENT = 2048
 LABEL_PATTERN = r"^[A-Za-z0-9._-]{1,64}$"
 _SHA256 = r"^[0-9a-f]{64}$"
-
-
 #: the most a manifest.json may weigh (the shipped ones are about 20 KiB)
 MAX_MANIFEST_BYTES = 1 << 20
-
+#: the kinds of input-novelty score a bundle may name (``service.inference.novelty``)
+NoveltyKind = Literal["pixels", "silhouette"]
+NOVELTY_KINDS: tuple[NoveltyKind, ...] = ("pixels", "silhouette")
 
 def is_label(text: str) -> bool:
     """Whether ``text`` is a valid category or version label (and safe as one path component)."""
@@ -142,7 +142,7 @@ class NoveltySpec(_Open):
     metrics' ``cae_mse``, for kind ``pixels`` only), warned about above ``warning``. Absent
     (older bundles): pixels, ``cae_mse``, 4."""
 
-    kind: Literal["pixels", "silhouette"] = "pixels"  # service.inference.novelty.NOVELTY_KINDS
+    kind: NoveltyKind = "pixels"
     reference: float | None = Field(default=None, gt=0)
     warning: float = Field(default=DEFAULT_NOVELTY_WARNING, gt=0)
 

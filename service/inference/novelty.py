@@ -16,12 +16,10 @@ The score is the raw error over the bundle's reference (its mean on the syntheti
 """
 from __future__ import annotations
 
-from typing import Literal
-
 import numpy as np
 
-NoveltyKind = Literal["pixels", "silhouette"]
-NOVELTY_KINDS: tuple[NoveltyKind, ...] = ("pixels", "silhouette")
+from service.bundle.manifest import NOVELTY_KINDS
+
 #: network units (white is 1); the service's object pixels are darker than 250 of 255 (0.96)
 SILHOUETTE_LEVEL = 0.9
 

@@ -119,8 +119,9 @@ def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, 
     return remove_background(photo.gray, background, params, colour=photo.rgb, box=box)
 
 
-def warnings(cutout: Cutout, novelty: float | None, threshold: float = NOVELTY_WARNING) -> list[str]:
-    """The answer's warnings: a failed cut-out, an input unlike the training images."""
+def warnings(cutout: Cutout, novelty: float | None, threshold: float) -> list[str]:
+    """The answer's warnings: a failed cut-out, an input whose novelty is above ``threshold``
+    (the bundle's ``manifest.novelty.warning``)."""
     out = [cutout.warning] if cutout.warning else []
     if novelty is not None and novelty > threshold:
         out.append(f"novelty: the input is far from the training images ({novelty:.1f} > {threshold:g}); "

@@ -47,5 +47,3 @@ def smoke_inference(folder: Path, manifest: BundleManifest) -> list[str]:
     if not np.isfinite(mesh.final).all():
         problems.append("smoke inference: the reconstructed mesh is not finite")
     return problems
-
-

@@ -16,10 +16,11 @@ TINY_TRAINING = ["--cae-epochs", "2", "--classifier-epochs", "4", "--regressor-e
 
 def test_names_match_the_training_side():
     from training.learn.nets.classifier import LOSSES
-    from training.learn.train import PRESETS
+    from training.learn.train import CAE_TARGETS, HEADS_ON, PRESETS
 
     assert tuple(PRESETS) == options.PRESET_NAMES == tuple(build.BUILD_PRESETS)
     assert LOSSES == options.CLASSIFIER_LOSSES
+    assert (CAE_TARGETS, HEADS_ON) == (options.CAE_TARGETS, options.HEADS_ON)
 
 
 def test_commands_are_registered():

@@ -146,11 +146,8 @@ class TrainConfig:
                 "finetune": self.finetune_epochs}[stage]
 
     def identity(self) -> dict[str, Any]:
-        """The fields that decide the weights (a resumed run must match them); options at their
-        defaults are left out, so runs made before an option existed still resume."""
-        defaults = {"heads_on": "all", "align_weight": 0.0}
-        return {k: v for k, v in asdict(self).items()
-                if k not in ("threads", "checkpoint_seconds", "preset") and not (k in defaults and v == defaults[k])}
+        """The fields that decide the weights (a resumed run must match them)."""
+        return {k: v for k, v in asdict(self).items() if k not in ("threads", "checkpoint_seconds", "preset")}
 
 
 #: fast: tests and CI (``image2mesh build car --preset fast``, 6 models, end to end: ~1 minute);
@@ -326,9 +323,9 @@ def _epoch_done(run: _Run, stage: str, entry: dict[str, Any]) -> None:
     run.save(stage)
 
 
-def _head_rows(config: TrainConfig, data: Dataset) -> np.ndarray:
-    """(n,) bool: the samples of ``data`` the heads learn from (``heads_on``)."""
-    return data.background == 0 if config.heads_on == "clean" else np.ones(len(data), bool)
+def _head_rows(config: TrainConfig, data: Dataset) -> np.ndarray | None:
+    """(n,) bool: the samples of ``data`` the heads learn from (``heads_on``); None: all of them."""
+    return data.background == 0 if config.heads_on == "clean" else None
 
 
 def _cae_targets(config: TrainConfig, data: Dataset) -> np.ndarray | None:
@@ -413,8 +410,10 @@ def train(data_dir: Path, out: Path, config: TrainConfig, *, graph: Path | None 
         z = (torch.cat([z[0], encode(encoder, mirrored(train_set.images))]), z[1])
     run.log["latent_seconds"] = round(time.perf_counter() - t0, 3)
     copies = 2 if config.mirror_augment else 1
-    keep = torch.from_numpy(np.tile(_head_rows(config, train_set), copies))
-    z = (z[0][keep], z[1])
+    rows = _head_rows(config, train_set)
+    keep = slice(None) if rows is None else torch.from_numpy(np.tile(rows, copies))
+    if rows is not None:
+        z = (z[0][keep], z[1])
     if config.latent_norm:  # the same statistics on a resume: the same encoder, the same images
         for stage in ("classifier", "regressor"):
             if not run.log["stages"][stage]["done"]:
@@ -464,7 +463,7 @@ def _finetune(run: _Run, train_set: Dataset, test_set: Dataset, losses: dict[str
                                      config.cae_batch_size, _generator(config.seed, "finetune", epoch), w,
                                      clip=config.finetune_clip, mirror=config.mirror_augment,
                                      targets=_cae_targets(config, train_set),
-                                     heads=None if config.heads_on == "all" else _head_rows(config, train_set),
+                                     heads=_head_rows(config, train_set),
                                      align_weight=config.align_weight)
             entry: dict[str, Any] = {"epoch": epoch, "train_loss": loss}
             if len(test_set):
