@@ -1061,6 +1061,15 @@ components:
           type: object
           title: Categories
           description: category -> whether its active version is loaded
+        providers:
+          additionalProperties:
+            type: string
+          type: object
+          title: Providers
+          description: category -> the onnxruntime execution provider its loaded model runs on (CUDAExecutionProvider
+            with IMAGE2MESH_ONNX_CUDA on a GPU, else CPUExecutionProvider)
+          examples:
+          - car: CPUExecutionProvider
       type: object
       required:
       - status

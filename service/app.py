@@ -1,10 +1,11 @@
 """The FastAPI app: ``create_app(settings)`` and its lifespan.
 
 The lifespan opens the registry (engine, migrations, bundle store), registers the shipped bundles
-of ``models/`` it does not hold yet (``ModelRegistry.seed``), loads every active version (sessions
-and graphs, once), and
-keeps a worker in step with activations made by other workers; at shutdown it disposes of the
-engine. Nothing is created at import time.
+of ``models/`` it does not hold yet (``ModelRegistry.seed``, one replica at a time), loads every
+active version (sessions and graphs, once), and keeps a worker in step with activations made by
+other workers and replicas: on PostgreSQL a listener wakes it at each change
+(``service.registry.notify``), and every ``registry_sync_seconds`` it looks anyway. At shutdown
+it disposes of the engine. Nothing is created at import time.
 """
 from __future__ import annotations
 
@@ -28,7 +29,8 @@ from service.api.routes import health, models, reconstruct
 from service.inference.pool import ModelPool
 from service.inference.sessions import SessionConfig
 from service.observability import ServiceMetrics, configure_logging
-from service.registry.db import create_registry_engine, migrate, session_factory
+from service.registry.db import create_registry_engine, exclusive, is_postgresql, migrate, session_factory
+from service.registry.notify import ChangeListener
 from service.registry.operations import ModelRegistry
 from service.registry.store import BundleStore
 from service.serving import PoolServing
@@ -63,7 +65,8 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
                              max_unpacked_bytes=settings.max_bundle_unpacked_bytes)
     registry.recover(older_than=settings.recover_after_seconds)
     if settings.seed_on_empty if seed is None else seed:
-        activated = registry.seed(settings.models_dir, updates=settings.shipped_updates)
+        with exclusive(engine, settings.bundles_dir / ".seed.lock"):  # replicas started together
+            activated = registry.seed(settings.models_dir, updates=settings.shipped_updates)
         if activated:
             log.info("shipped bundles from %s activated: %s", settings.models_dir, ", ".join(activated))
     if load:
@@ -71,13 +74,30 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
     return registry, engine
 
 
-async def _keep_in_step(registry: ModelRegistry, seconds: float) -> None:
+async def _keep_in_step(registry: ModelRegistry, seconds: float, changed: asyncio.Event) -> None:
+    """``registry.sync`` whenever ``changed`` is set (a notification), and every ``seconds``
+    (0: only when told)."""
     while True:
-        await asyncio.sleep(seconds)
+        with suppress(TimeoutError):
+            await asyncio.wait_for(changed.wait(), timeout=seconds or None)
+        changed.clear()
         try:
             await to_thread.run_sync(registry.sync)
         except Exception:  # a database hiccup must not end the loop
             log.exception("registry sync failed")
+
+
+def _listen(engine: Engine, changed: asyncio.Event) -> ChangeListener | None:
+    """On PostgreSQL, a listener that sets ``changed`` (from its thread) at every registry change."""
+    if not is_postgresql(engine):
+        return None
+    loop = asyncio.get_running_loop()
+
+    def on_change(category: str) -> None:
+        if not loop.is_closed():
+            loop.call_soon_threadsafe(changed.set)
+
+    return ChangeListener(engine.url, on_change).start()
 
 
 @asynccontextmanager
@@ -87,9 +107,12 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
     gc.freeze()  # what start-up made lives as long as the process: keep it out of the collector's scans
     app.state.registry = registry
     app.state.metrics.watch_pool(registry.loaded)
+    changed = asyncio.Event()
+    listener = _listen(engine, changed) if settings.registry_listen else None
     task = None
-    if settings.registry_sync_seconds > 0:
-        task = asyncio.create_task(_keep_in_step(registry, settings.registry_sync_seconds))
+    if settings.registry_sync_seconds > 0 or listener is not None:
+        task = asyncio.create_task(_keep_in_step(registry, settings.registry_sync_seconds, changed))
+    app.state.registry_listener = listener
     try:
         yield
     finally:
@@ -97,6 +120,8 @@ async def lifespan(app: FastAPI) -> AsyncIterator[None]:
             task.cancel()
             with suppress(asyncio.CancelledError):
                 await task
+        if listener is not None:
+            await to_thread.run_sync(listener.stop)
         engine.dispose()
 
 

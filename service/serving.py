@@ -13,7 +13,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from service.bundle import BundleManifest, check_bundle
-from service.errors import InvalidBundle
+from service.errors import InvalidBundle, NoActiveModel
 from service.inference.model import LoadedModel, load_model
 from service.inference.pool import ModelPool
 from service.inference.sessions import SessionConfig
@@ -43,6 +43,12 @@ class PoolServing:
 
     def remove(self, category: str) -> None:
         self.pool.remove(category)
+
+    def provider(self, category: str) -> str | None:
+        try:
+            return self.pool.get(category).providers[0]
+        except NoActiveModel:
+            return None
 
 
 def validate_bundle(folder: Path, *, category: str | None = None) -> BundleManifest:

@@ -9,7 +9,12 @@ variable                               meaning (default)
 ``IMAGE2MESH_ADMIN_TOKEN``             bearer token of the admin endpoints; unset: they refuse all
 ``IMAGE2MESH_RECONSTRUCT_TOKEN``       when set, ``POST /reconstruct`` needs this bearer token too
 ``IMAGE2MESH_DATA_DIR``                registry database and bundle store (``./var``)
-``IMAGE2MESH_DATABASE_URL``            SQLAlchemy URL (SQLite ``<data dir>/registry.db``)
+``IMAGE2MESH_DATABASE_URL``            SQLAlchemy URL (SQLite ``<data dir>/registry.db``);
+                                       ``postgresql://user:password@host/db`` for a registry that
+                                       several replicas share (with one bundle store)
+``IMAGE2MESH_ADMIN_TOKEN_FILE``,       read that setting from this file instead (a Docker or
+``_RECONSTRUCT_TOKEN_FILE``,           Kubernetes secret); surrounding white space is dropped
+``_DATABASE_URL_FILE``
 ``IMAGE2MESH_MODELS_DIR``              shipped bundles ``<category>/<version>/`` (repo ``models/``)
 ``IMAGE2MESH_SEED_ON_EMPTY``           register + activate the shipped bundles when the registry
                                        holds no version (true)
@@ -44,19 +49,23 @@ variable                               meaning (default)
                                        white (0.95)
 ``IMAGE2MESH_DEFAULT_CATEGORY``        category of a request that names none (unset: the only
                                        served category, else 422)
-``IMAGE2MESH_REGISTRY_SYNC_SECONDS``   how often a worker reloads what another worker activated
-                                       (5; 0 turns it off)
+``IMAGE2MESH_REGISTRY_SYNC_SECONDS``   how often a worker looks for what another worker or replica
+                                       activated (1; 0 turns it off)
+``IMAGE2MESH_REGISTRY_LISTEN``         on PostgreSQL, also be told of each change at once by
+                                       LISTEN / NOTIFY (true)
 ``IMAGE2MESH_LOG_LEVEL`` / ``_LOG_JSON`` request log level (INFO) and JSON lines (true)
 =====================================  ==========================================================
 """
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
-from pydantic import Field, SecretStr
+from pydantic import Field, SecretStr, model_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 ENV_PREFIX = "IMAGE2MESH_"
+SECRET_FILES = ("admin_token", "reconstruct_token", "database_url")
 
 
 def repository_models_dir() -> Path:
@@ -73,6 +82,9 @@ class Settings(BaseSettings):
     reconstruct_token: SecretStr | None = None
     data_dir: Path = Path("var")
     database_url: str | None = None
+    admin_token_file: Path | None = None
+    reconstruct_token_file: Path | None = None
+    database_url_file: Path | None = None
     models_dir: Path = Field(default_factory=repository_models_dir)
     seed_on_empty: bool = True
     shipped_updates: bool = True
@@ -102,9 +114,26 @@ class Settings(BaseSettings):
     white_border_fraction: float = Field(default=0.95, ge=0.0, le=1.0)
 
     default_category: str | None = None
-    registry_sync_seconds: float = Field(default=5.0, ge=0.0)
+    registry_sync_seconds: float = Field(default=1.0, ge=0.0)
+    registry_listen: bool = True
     log_level: str = "INFO"
     log_json: bool = True
+
+    @model_validator(mode="before")
+    @classmethod
+    def _from_files(cls, data: Any) -> Any:
+        """``<name>_file`` fills ``<name>`` where that is not set itself."""
+        if not isinstance(data, dict):
+            return data
+        out = dict(data)
+        for name in SECRET_FILES:
+            path = out.get(f"{name}_file")
+            if path and not out.get(name):
+                try:
+                    out[name] = Path(path).read_text(encoding="utf-8").strip()
+                except OSError as e:
+                    raise ValueError(f"{ENV_PREFIX}{name.upper()}_FILE: cannot read {path}: {e.strerror}") from None
+        return out
 
     @property
     def resolved_database_url(self) -> str:

@@ -124,6 +124,10 @@ class Health(BaseModel):
 class Readiness(BaseModel):
     status: str = Field(examples=["ready"])
     categories: dict[str, bool] = Field(description="category -> whether its active version is loaded")
+    providers: dict[str, str] = Field(default_factory=dict, examples=[{"car": "CPUExecutionProvider"}],
+                                      description="category -> the onnxruntime execution provider its loaded "
+                                                  "model runs on (CUDAExecutionProvider with IMAGE2MESH_ONNX_CUDA "
+                                                  "on a GPU, else CPUExecutionProvider)")
 
 
 class Problem(BaseModel):

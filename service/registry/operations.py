@@ -33,6 +33,7 @@ from service.errors import (
     VersionConflict,
 )
 from service.registry import repository as repo
+from service.registry.notify import notify_change
 from service.registry.orm import Activation, AuditEvent, Category, Version
 from service.registry.store import BundleStore, copy_file, unpack_archive
 
@@ -98,7 +99,8 @@ class Serving(Protocol):
     """What the registry needs of whatever serves the active versions: a check of a bundle beyond
     its files, a version loaded from its folder (before the change that activates it commits: a
     version that does not load is never made active), the loaded one put in service (after the
-    commit), the one served of a category, what is served, and an end to serving a category."""
+    commit), the one served of a category, what is served, an end to serving a category, and
+    where a category's model runs (an onnxruntime execution provider; None: it runs nowhere)."""
 
     def check(self, folder: Path, manifest: BundleManifest) -> list[str]: ...
 
@@ -111,6 +113,8 @@ class Serving(Protocol):
     def loaded(self) -> dict[str, str]: ...
 
     def remove(self, category: str) -> None: ...
+
+    def provider(self, category: str) -> str | None: ...
 
 
 class RecordsOnly:
@@ -138,6 +142,9 @@ class RecordsOnly:
 
     def remove(self, category: str) -> None:
         self._loaded = {k: v for k, v in self._loaded.items() if k != category}
+
+    def provider(self, category: str) -> str | None:
+        return None
 
 
 class ModelRegistry:
@@ -204,6 +211,15 @@ class ModelRegistry:
         with self.sessions() as s:
             v = repo.active_versions(s).get(category)
             return self.store.path(category, v.label) if v is not None else None
+
+    def providers(self) -> dict[str, str]:
+        """category -> the execution provider its loaded model runs on (CUDA or CPU)."""
+        out = {}
+        for category in sorted(self.serving.loaded()):
+            provider = self.serving.provider(category)
+            if provider is not None:
+                out[category] = provider
+        return out
 
     def readiness(self) -> dict[str, bool]:
         """category -> whether its active version is the loaded one (categories with one only)."""
@@ -280,6 +296,7 @@ class ModelRegistry:
         repo.set_active(s, activation=activation, active=v, previous=previous)
         repo.add_audit_event(s, action=action, category=activation.category.name, version=v.label, actor=actor,
                              detail={"from": before.label if before is not None else None})
+        notify_change(s, activation.category.name)
 
     def activate(self, *, category: str, version: str, actor: str) -> CategoryRecord:
         """Make ``version`` the served one of ``category`` (hot swap)."""
@@ -326,6 +343,7 @@ class ModelRegistry:
                     repo.set_active(s, activation=activation, active=activation.active, previous=None)
                 repo.delete_version(s, version=v)
                 repo.add_audit_event(s, action="delete", category=category, version=version, actor=actor)
+                notify_change(s, category)
                 trashed = self.store.trash(category, version)
                 try:
                     s.commit()

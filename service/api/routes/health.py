@@ -21,12 +21,12 @@ async def healthz() -> Health:
             responses={503: {"description": "an active version is not loaded (yet)", "model": Problem,
                              "content": {"application/problem+json": {}}}})
 def readyz(request: Request, registry: RegistryDep) -> Readiness | JSONResponse:
-    categories = registry.readiness()
+    categories, providers = registry.readiness(), registry.providers()
     if all(categories.values()):
-        return Readiness(status="ready", categories=categories)
+        return Readiness(status="ready", categories=categories, providers=providers)
     missing = sorted(c for c, ok in categories.items() if not ok)
     return problem_response(request, 503, "not-ready", f"not loaded yet: {', '.join(missing)}",
-                            {"Retry-After": "5"}, categories=categories)
+                            {"Retry-After": "5"}, categories=categories, providers=providers)
 
 
 @router.get("/metrics", summary="Prometheus metrics", response_class=Response,

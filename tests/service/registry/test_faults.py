@@ -19,6 +19,9 @@ from service.app import open_registry
 from tests.service.helpers import ADMIN, make_settings, push, relabel, zip_folder
 from tests.service.servers import ROOT
 
+pytestmark = pytest.mark.usefixtures("on_each_database")
+
+
 PRELUDE = """
 import os, signal, sys
 from pathlib import Path

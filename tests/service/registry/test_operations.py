@@ -12,6 +12,9 @@ from tests.service.bundles import write_manifest
 from tests.service.helpers import make_settings, relabel, zip_folder
 
 
+pytestmark = pytest.mark.usefixtures("on_each_database")
+
+
 def rows(registry, cls):
     with registry.sessions() as s:
         return list(s.scalars(select(cls)))
