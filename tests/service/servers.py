@@ -27,38 +27,68 @@ def free_port() -> int:
         return s.getsockname()[1]
 
 
+class Server:
+    """An ``image2mesh serve`` process started on ``root/models`` and ``root/var`` (unless the
+    settings name others), logging to ``root/<name>.log``; ``url``, ``log``, ``pid``, ``process``."""
+
+    def __init__(self, root: Path, name: str = "server", **settings: str) -> None:
+        port = free_port()
+        env = {k: v for k, v in os.environ.items() if not k.startswith("IMAGE2MESH_")} | {
+            "IMAGE2MESH_MODELS_DIR": str(root / "models"), "IMAGE2MESH_DATA_DIR": str(root / "var"),
+            "IMAGE2MESH_ADMIN_TOKEN": TOKEN, "IMAGE2MESH_LOG_JSON": "true"} | {
+            f"IMAGE2MESH_{k.upper()}": v for k, v in settings.items()}
+        self.root, self.url, self.log = root, f"http://127.0.0.1:{port}", root / f"{name}.log"
+        with open(self.log, "wb") as log:
+            self.process = subprocess.Popen([sys.executable, "-m", "training.cli", "serve", "--port", str(port)],
+                                            cwd=ROOT, env=env, stdout=log, stderr=subprocess.STDOUT)
+        self.pid = self.process.pid
+
+    def wait_ready(self, timeout: float = 90) -> Server:
+        deadline = time.monotonic() + timeout
+        while True:
+            try:
+                if httpx.get(f"{self.url}/readyz", timeout=2).status_code == 200:
+                    return self
+            except httpx.HTTPError:
+                pass
+            if self.process.poll() is not None or time.monotonic() > deadline:
+                raise RuntimeError("the server did not become ready:\n" + self.log.read_text()[-3000:])
+            time.sleep(0.2)
+
+    def stop(self) -> None:
+        self.process.terminate()
+        try:
+            self.process.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+
+    def as_dict(self) -> dict:
+        return {"url": self.url, "root": self.root, "log": self.log, "pid": self.pid, "process": self.process}
+
+
 @contextmanager
 def serving(root: Path, **settings: str) -> Iterator[dict]:
-    """``{"url", "root", "log", "pid"}`` of a server on ``root/models`` and ``root/var``, with the
-    ``IMAGE2MESH_*`` ``settings`` given (names without the prefix); stopped on exit."""
-    port = free_port()
-    env = {k: v for k, v in os.environ.items() if not k.startswith("IMAGE2MESH_")} | {
-        "IMAGE2MESH_MODELS_DIR": str(root / "models"), "IMAGE2MESH_DATA_DIR": str(root / "var"),
-        "IMAGE2MESH_ADMIN_TOKEN": TOKEN, "IMAGE2MESH_LOG_JSON": "true"} | {
-        f"IMAGE2MESH_{k.upper()}": v for k, v in settings.items()}
-    log_path = root / "server.log"
-    with open(log_path, "wb") as log:
-        proc = subprocess.Popen([sys.executable, "-m", "training.cli", "serve", "--port", str(port)], cwd=ROOT,
-                                env=env, stdout=log, stderr=subprocess.STDOUT)
-        url = f"http://127.0.0.1:{port}"
-        deadline = time.monotonic() + 90
-        try:
-            while True:
-                try:
-                    if httpx.get(f"{url}/readyz", timeout=2).status_code == 200:
-                        break
-                except httpx.HTTPError:
-                    pass
-                if proc.poll() is not None or time.monotonic() > deadline:
-                    raise RuntimeError("the server did not become ready:\n" + log_path.read_text()[-3000:])
-                time.sleep(0.2)
-            yield {"url": url, "root": root, "log": log_path, "pid": proc.pid, "process": proc}
-        finally:
-            proc.terminate()
-            try:
-                proc.wait(timeout=15)
-            except subprocess.TimeoutExpired:
-                proc.kill()
+    """``{"url", "root", "log", "pid", "process"}`` of a ready ``Server(root, **settings)`` (setting
+    names without the prefix); stopped on exit."""
+    server = Server(root, **settings)
+    try:
+        yield server.wait_ready().as_dict()
+    finally:
+        server.stop()
+
+
+@contextmanager
+def serving_together(root: Path, names: list[str], **settings: str) -> Iterator[list[Server]]:
+    """Several servers on the same ``root`` and settings, started at once (as replicas are), each
+    waited for; all stopped on exit."""
+    servers: list[Server] = []
+    try:
+        for name in names:
+            servers.append(Server(root, name, **settings))
+        yield [s.wait_ready() for s in servers]
+    finally:
+        for s in servers:
+            s.stop()
 
 
 class HealthProbe:
