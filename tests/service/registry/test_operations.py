@@ -11,7 +11,6 @@ from service.registry.orm import AuditEvent, Version
 from tests.service.bundles import write_manifest
 from tests.service.helpers import make_settings, relabel, zip_folder
 
-
 pytestmark = pytest.mark.usefixtures("on_each_database")
 
 
