@@ -7,13 +7,14 @@ PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 LOCK := requirements/dev.txt
 SERVICE_LOCK := requirements/service.txt
+CUDA_LOCK := requirements/service-cuda.txt
 # Where uv finds the torch 2.13.0 CPU wheel when it locks (pip finds it through its own config):
 # a folder or a page of wheels. On this project's machines pip's find-links already names it.
 TORCH_WHEELS ?= $(PIP_FIND_LINKS)
 COMPILE = UV_FIND_LINKS="$(TORCH_WHEELS)" $(VENV)/bin/uv pip compile --quiet --python-version 3.11 \
 	--generate-hashes --custom-compile-command "make lock"
 
-.PHONY: run test lint venv lock upgrade clean
+.PHONY: run test lint venv lock upgrade clean system
 
 $(STAMP): $(LOCK) pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -33,12 +34,20 @@ lint: $(STAMP)
 test: lint
 	$(VENV)/bin/pytest
 
+# Debian's PostgreSQL and nginx, which the registry and proxy tests run (skipped without them
+# outside CI); as root with apt-get.
+system:
+	bash .ci/system-packages
+
 # The locks from pyproject.toml, keeping every pin that still satisfies it (after a range was
 # edited); `make upgrade` takes the newest release of everything instead. The service lock is
-# resolved within the full one, so that both hold the same versions.
+# resolved within the full one, so that both hold the same versions; the CUDA image's lock is the
+# service lock with onnxruntime-gpu in place of onnxruntime.
 lock: $(STAMP)
 	$(COMPILE) $(UPGRADE) pyproject.toml requirements/build.in --extra train --extra dev -o $(LOCK)
 	$(COMPILE) pyproject.toml requirements/build.in -c $(LOCK) -o $(SERVICE_LOCK)
+	$(COMPILE) pyproject.toml requirements/build.in requirements/cuda.in --no-emit-package onnxruntime \
+		-c $(LOCK) -o $(CUDA_LOCK)
 
 upgrade:
 	$(MAKE) lock UPGRADE=--upgrade

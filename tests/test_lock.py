@@ -21,6 +21,7 @@ from packaging.version import Version
 ROOT = Path(__file__).resolve().parents[1]
 DEV_LOCK = ROOT / "requirements" / "dev.txt"
 SERVICE_LOCK = ROOT / "requirements" / "service.txt"
+CUDA_LOCK = ROOT / "requirements" / "service-cuda.txt"
 #: installed beside the locked packages and not pinned by them: the project itself, and the
 #: installer that came with the virtual environment
 UNLOCKED = {"image2mesh", "pip"}
@@ -96,7 +97,7 @@ def test_the_environment_is_the_lock(dev_lock):
         f"  other version: {drifted}")
 
 
-@pytest.mark.parametrize("path", [DEV_LOCK, SERVICE_LOCK], ids=lambda p: p.name)
+@pytest.mark.parametrize("path", [DEV_LOCK, SERVICE_LOCK, CUDA_LOCK], ids=lambda p: p.name)
 def test_every_pin_carries_a_hash(path):
     pins = read_lock(path)
     assert len(pins) > 20
@@ -125,6 +126,15 @@ def test_the_service_lock_is_the_full_lock_without_training(dev_lock, service_lo
     assert not differ, f"requirements/service.txt disagrees with requirements/dev.txt on {differ}"
     heavy = {"torch", "manifold3d", "embreex", "scikit-learn", "matplotlib", "pytest"} & set(service_lock)
     assert not heavy, f"the service lock pulls training or dev packages: {sorted(heavy)}"
+
+
+def test_the_cuda_lock_is_the_service_lock_with_the_gpu_onnxruntime(service_lock):
+    """docker/Dockerfile.cuda: the same versions as the CPU image, but onnxruntime-gpu (at the CPU
+    build's version) in place of onnxruntime."""
+    cuda = read_lock(CUDA_LOCK)
+    assert "onnxruntime" not in cuda and cuda["onnxruntime-gpu"].version == service_lock["onnxruntime"].version
+    rest = {n: p for n, p in cuda.items() if n != "onnxruntime-gpu"}
+    assert rest == {n: p for n, p in service_lock.items() if n != "onnxruntime"}
 
 
 def test_torch_is_the_cpu_build_and_nothing_cuda(dev_lock):
@@ -158,3 +168,5 @@ def test_every_install_path_reads_a_lock():
     assert "make test" in (ROOT / ".ci" / "run").read_text()
     dockerfile = (ROOT / "docker" / "Dockerfile").read_text()
     assert "--require-hashes" in dockerfile and "requirements/service.txt" in dockerfile
+    cuda = (ROOT / "docker" / "Dockerfile.cuda").read_text()
+    assert "--require-hashes" in cuda and "requirements/service-cuda.txt" in cuda

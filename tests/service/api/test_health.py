@@ -6,7 +6,17 @@ from tests.service.helpers import ADMIN, post_image, push, relabel, zip_folder
 def test_healthz_and_readyz(client):
     assert client.get("/healthz").json() == {"status": "ok"}
     r = client.get("/readyz")
-    assert r.status_code == 200 and r.json() == {"status": "ready", "categories": {"car": True, "chair": True}}
+    cpu = "CPUExecutionProvider"
+    assert r.status_code == 200 and r.json() == {"status": "ready", "categories": {"car": True, "chair": True},
+                                                 "providers": {"car": cpu, "chair": cpu}}
+
+
+def test_readyz_says_the_cpu_runs_a_model_where_cuda_was_asked_for_and_is_not_there(settings, client_for, caplog):
+    """IMAGE2MESH_ONNX_CUDA=true on an onnxruntime without the CUDA provider (this machine): served
+    on the CPU, said in /readyz and in the log."""
+    c = client_for(settings.model_copy(update={"onnx_cuda": True}))
+    assert c.get("/readyz").json()["providers"] == {"car": "CPUExecutionProvider", "chair": "CPUExecutionProvider"}
+    assert "the CUDA provider was asked for" in caplog.text
 
 
 def test_readyz_is_503_while_an_active_version_is_not_loaded(settings, client_for, png):
@@ -21,6 +31,7 @@ def test_readyz_is_503_while_an_active_version_is_not_loaded(settings, client_fo
     r = c.get("/readyz")
     assert r.status_code == 503 and r.headers["content-type"].startswith("application/problem+json")
     assert r.json()["categories"] == {"car": False, "chair": True}
+    assert r.json()["providers"] == {"chair": "CPUExecutionProvider"}
     assert post_image(c, png, category="car").status_code == 503
     assert post_image(c, png, category="chair").status_code == 200
     assert c.get("/healthz").status_code == 200
