@@ -5,6 +5,7 @@ novelty, warnings and time; with ``--before``, the same columns of an earlier ru
 With the project installed with its training extras (``make venv``)::
 
     python benchmarks/photo_sheet.py PHOTOS OUTDIR [--no-box] [--dump RUN.npz] [--before OLD.npz]
+    python benchmarks/photo_sheet.py PHOTOS /tmp/sheets --overview docs/overview.png
     python benchmarks/photo_sheet.py PHOTOS /tmp/x --code-root OLD_CHECKOUT --no-box --dump OLD.npz
 
 PHOTOS is a folder in the layout of the project's photo set (``images/`` and ``boxes.csv``:
@@ -122,36 +123,56 @@ def _block(sheet: Image.Image, draw: ImageDraw.ImageDraw, r: dict, x: int, y: in
     return x + 170
 
 
+def _sheet(photos: Path, items: list[tuple[dict, dict | None]], heads: list[str]) -> Image.Image:
+    """Rows of photo with box | [before block] | block; ``items``: (row, its before row or None)."""
+    with_before = any(b is not None for _, b in items)
+    width = THUMB_W + (2 if with_before else 1) * (ROW_H + 2 * THUMB_W + 170)
+    sheet = Image.new("RGB", (width, 24 + ROW_H * len(items)), "white")
+    draw = ImageDraw.Draw(sheet)
+    xs = [0, THUMB_W] + ([THUMB_W + ROW_H + 2 * THUMB_W + 170] if with_before else [])
+    for x, h in zip(xs, heads, strict=True):
+        draw.text((x + 4, 6), h, fill=(90, 90, 90))
+    for k, (r, b) in enumerate(items):
+        y = 24 + k * ROW_H
+        with Image.open(photos / "images" / r["image"]) as im:
+            thumb = im.convert("RGB")
+            ImageDraw.Draw(thumb).rectangle(tuple(r["box"]), outline=(255, 40, 40), width=max(2, im.size[0] // 120))
+            thumb.thumbnail((THUMB_W - 4, ROW_H - 6))
+        sheet.paste(thumb, (2, y + 3))
+        x = THUMB_W
+        if b is not None:
+            x = _block(sheet, draw, b, x, y)
+        _block(sheet, draw, r, x, y)
+        draw.line([(0, y + ROW_H - 1), (width, y + ROW_H - 1)], fill=(210, 210, 210))
+    return sheet
+
+
+def _save(image: Image.Image, path: Path, **kw) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(path.stem + ".tmp" + path.suffix)
+    image.save(tmp, **kw)
+    tmp.replace(path)
+    return path
+
+
 def compose(photos: Path, rows: list[dict], before: list[dict] | None, out_dir: Path) -> list[Path]:
-    out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
+    heads = ["photo and box"] + (["before: cut-out | mesh", "after"] if before else ["cut-out | mesh"])
     for cat in dict.fromkeys(r["category"] for r in rows):
-        mine = [(i, r) for i, r in enumerate(rows) if r["category"] == cat]
-        width = THUMB_W + (2 if before else 1) * (ROW_H + 2 * THUMB_W + 170)
-        sheet = Image.new("RGB", (width, 24 + ROW_H * len(mine)), "white")
-        draw = ImageDraw.Draw(sheet)
-        heads = ["photo and box"] + (["before: cut-out | mesh", "after"] if before else ["cut-out | mesh"])
-        xs = [0, THUMB_W] + ([THUMB_W + ROW_H + 2 * THUMB_W + 170] if before else [])
-        for x, h in zip(xs, heads, strict=True):
-            draw.text((x + 4, 6), h, fill=(90, 90, 90))
-        for k, (i, r) in enumerate(mine):
-            y = 24 + k * ROW_H
-            with Image.open(photos / "images" / r["image"]) as im:
-                thumb = im.convert("RGB")
-                ImageDraw.Draw(thumb).rectangle(tuple(r["box"]), outline=(255, 40, 40), width=max(2, im.size[0] // 120))
-                thumb.thumbnail((THUMB_W - 4, ROW_H - 6))
-            sheet.paste(thumb, (2, y + 3))
-            x = THUMB_W
-            if before:
-                x = _block(sheet, draw, before[i], x, y)
-            _block(sheet, draw, r, x, y)
-            draw.line([(0, y + ROW_H - 1), (width, y + ROW_H - 1)], fill=(210, 210, 210))
-        path = out_dir / f"{cat}.jpg"
-        tmp = path.with_suffix(".tmp.jpg")
-        sheet.save(tmp, quality=82)
-        tmp.replace(path)
-        paths.append(path)
+        items = [(r, before[i] if before else None) for i, r in enumerate(rows) if r["category"] == cat]
+        paths.append(_save(_sheet(photos, items, heads), out_dir / f"{cat}.jpg", quality=82))
     return paths
+
+
+def overview(photos: Path, rows: list[dict], path: Path) -> Path:
+    """One row per category: its first boxed object in ``boxes.csv`` (the first one, not a chosen
+    one), as the service answers it."""
+    firsts = {}
+    for r in rows:
+        firsts.setdefault(r["category"], r)
+    items = [(r, None) for r in firsts.values()]
+    return _save(_sheet(photos, items, ["photo and box", "cut-out | mesh (two views) | answer"]), path,
+                 optimize=True)
 
 
 def main() -> None:
@@ -165,6 +186,8 @@ def main() -> None:
     ap.add_argument("--categories", nargs="+", default=None, help="only these categories' photos")
     ap.add_argument("--dump", type=Path, default=None, help="keep this run's rows here (npz)")
     ap.add_argument("--before", type=Path, default=None, help="rows of an earlier run (--dump) to show beside")
+    ap.add_argument("--overview", type=Path, default=None,
+                    help="also one PNG of the first boxed object of each category (the README's picture)")
     args = ap.parse_args()
     rows = run(args.photos, args.code_root, args.box, args.max_mp, args.models, args.categories)
     if args.dump:
@@ -173,6 +196,8 @@ def main() -> None:
         before = load(args.before) if args.before else None
         for p in compose(args.photos, rows, before, args.out):
             print(f"wrote {p}")
+        if args.overview:
+            print(f"wrote {overview(args.photos, rows, args.overview)}")
 
 
 if __name__ == "__main__":

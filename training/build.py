@@ -72,9 +72,11 @@ def recorded_limit(source: Path) -> int | None:
 
 
 def graph_step(category: str, preset: BuildPreset, folder: Path, *, meshes: Path | None = None, seed: int = 0,
-               workers: int | None = None, skip_bad: bool = False, say: Callable[[str], None] = print) -> Path:
+               workers: int | None = None, skip_bad: bool = False, up: str = "+y", front: str = "-z",
+               vertices: int | None = None, say: Callable[[str], None] = print) -> Path:
     """``folder/graph.npz`` of ``category`` from ``meshes`` (default: its built-in models, written
-    to ``folder/meshes``), sized by ``preset``; a graph already there is kept."""
+    to ``folder/meshes``; axes ``up`` and ``front``), sized by ``preset`` (``vertices`` per node
+    where given); a graph already there is kept."""
     from training.graph.build import GraphSettings
     from training.graph.fit import FitSettings
     from training.graph.folder import graph_folder
@@ -93,6 +95,7 @@ def graph_step(category: str, preset: BuildPreset, folder: Path, *, meshes: Path
                       n_eval=preset.samples, seed=seed)
     summary = graph_folder(category, meshes, folder, GraphSettings(fit=fit, min_degree=preset.min_degree,
                                                                    max_degree=preset.max_degree),
-                           budget=preset.vertices, skip_bad=skip_bad, workers=workers)
+                           up=up, front=front, budget=vertices or preset.vertices, skip_bad=skip_bad,
+                           workers=workers)
     say(f"graph: {format_summary(summary)} -> {path} ({time.perf_counter() - t0:.0f} s)")
     return path

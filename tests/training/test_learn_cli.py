@@ -96,3 +96,32 @@ def test_export_and_evaluate_measure_as_many_meshes_as_the_build_preset(tmp_path
     assert build.recorded_limit(tmp_path) is None  # neither: all of them
     (tmp_path / "manifest.json").write_text(json.dumps({"training": {"preset": "unknown"}}))
     assert build.recorded_limit(tmp_path) is None
+
+
+def test_build_reads_meshes_in_their_own_axes(tmp_path):
+    """``build --up +z --front +y``: meshes stored Z-up and facing +Y give the graph the same
+    meshes stored in the canonical frame give (the axes reach the graph step)."""
+    import numpy as np
+    import trimesh
+
+    from service.geometry.graph import load_graph
+
+    canonical = S.write_meshes(tmp_path / "canonical")
+    rotated = tmp_path / "rotated"
+    rotated.mkdir()
+    to_z_up = np.array([[1, 0, 0], [0, 0, -1], [0, 1, 0]], float)  # (x, y, z) -> (x, -z, y): +Y -> +Z, -Z -> +Y
+    for f in sorted(canonical.iterdir()):
+        m = trimesh.load(f, process=False)
+        trimesh.Trimesh(m.vertices @ to_z_up.T, m.faces, process=False).export(rotated / f.name)
+    parser = build_parser()
+    graphs = []
+    for folder, axes in ((canonical, []), (rotated, ["--up", "+z", "--front", "+y"])):
+        args = parser.parse_args(["build", "thing", "--meshes", str(folder), "--preset", "fast", *axes,
+                                  "--vertices", "300"])
+        out = build.graph_step(args.category, build.BUILD_PRESETS["fast"], tmp_path / folder.name / "graph",
+                               meshes=args.meshes, up=args.up, front=args.front, vertices=args.vertices, workers=1)
+        graphs.append(load_graph(out))
+    a, b = graphs
+    assert len(a.nodes) == len(b.nodes)
+    for na, nb in zip(a.nodes, b.nodes, strict=True):
+        assert np.allclose(na.vertices, nb.vertices, atol=1e-5)

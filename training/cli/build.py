@@ -16,6 +16,7 @@ from training.cli.options import (
     eval_options,
     export_options,
     label_margin,
+    mesh_options,
     train_config,
     training_options,
 )
@@ -34,7 +35,7 @@ def cmd_build(args: argparse.Namespace) -> int:
     out: Path = args.out or Path("build") / args.category
     t_all = time.perf_counter()
     graph = graph_step(args.category, p, out / "graph", meshes=args.meshes, seed=args.seed, workers=args.workers,
-                       skip_bad=args.skip_bad)
+                       skip_bad=args.skip_bad, up=args.up, front=args.front, vertices=args.vertices)
     t0 = time.perf_counter()
     count = args.count or p.data_count
     settings = DataSettings(count=count, seed=args.seed, render_scale=args.render_scale or 1,
@@ -73,6 +74,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     b.add_argument("category", help=f"one of {', '.join(CATEGORIES)} (any name with --meshes)")
     b.add_argument("--meshes", type=Path, default=None, help="folder of meshes (default: the built-in models)")
     b.add_argument("--out", type=Path, default=None, help="work folder (default build/<category>)")
+    mesh_options(b, vertices="the preset's")
     b.add_argument("--count", type=int, default=None, help="data set size (default: the preset's)")
     b.add_argument("--render-scale", type=int, default=None,
                    help="render the data at this multiple of the paper's 256 x 192 (default 1)")

@@ -46,6 +46,14 @@ def axis(text: str) -> str:
     return text
 
 
+def mesh_options(p: argparse.ArgumentParser, *, vertices: str = "2500") -> None:
+    """How to read a folder of the user's meshes: their axes and the vertex budget per node."""
+    p.add_argument("--up", type=axis, default="+y", help="the input's up axis: +x, -x, +y, -y, +z or -z (default +y)")
+    p.add_argument("--front", type=axis, default="-z",
+                   help="the axis the input's objects face, or 'auto' to detect the mirror plane (default -z)")
+    p.add_argument("--vertices", type=int, default=None, help=f"vertex budget per node (default {vertices})")
+
+
 def training_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--preset", choices=PRESET_NAMES, default="standard",
                    help="fast: tests and CI; standard: shipped bundles; paper: the paper's epochs (default standard)")

@@ -6,7 +6,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from training.cli.options import LABEL_MARGIN, LABEL_MARGIN_HELP, axis, label_margin, progress_bar
+from training.cli.options import LABEL_MARGIN, LABEL_MARGIN_HELP, label_margin, mesh_options, progress_bar
 
 
 def cmd_shapes(args: argparse.Namespace) -> int:
@@ -47,7 +47,7 @@ def cmd_graph(args: argparse.Namespace) -> int:
             bar.update(1)
 
         summary = graph_folder(args.category, meshes_dir, out, settings, up=args.up, front=args.front,
-                               budget=args.vertices, skip_bad=args.skip_bad, workers=args.workers,
+                               budget=args.vertices or 2500, skip_bad=args.skip_bad, workers=args.workers,
                                progress=advance, plot=not args.no_plot)
     print(format_summary(summary))
     print(f"graph written to {out / 'graph.npz'}")
@@ -98,10 +98,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--meshes", type=Path, default=None,
                    help="folder of OBJ/OFF/PLY/STL/GLB models; default: the built-in models of the category")
     g.add_argument("--out", type=Path, required=True)
-    g.add_argument("--up", type=axis, default="+y", help="the input's up axis: +x, -x, +y, -y, +z or -z (default +y)")
-    g.add_argument("--front", type=axis, default="-z",
-                   help="the axis the input's objects face, or 'auto' to detect the mirror plane (default -z)")
-    g.add_argument("--vertices", type=int, default=2500, help="vertex budget per node (default 2500)")
+    mesh_options(g)
     g.add_argument("--count", type=int, default=None, help="number of built-in models (without --meshes)")
     g.add_argument("--seed", type=int, default=0)
     g.add_argument("--workers", type=int, default=None, help="processes (default: all cores)")
