@@ -31,7 +31,13 @@ lint: $(STAMP)
 	$(VENV)/bin/ruff check service training tests benchmarks
 	$(VENV)/bin/mypy service
 
-test: lint
+# axe-core for the page's accessibility check, from tests/page/package-lock.json (npm ci)
+AXE := tests/page/node_modules/axe-core/axe.min.js
+$(AXE): tests/page/package-lock.json
+	@if command -v npm >/dev/null; then cd tests/page && npm ci --no-audit --no-fund --silent; \
+	else echo "npm is not installed: the page's accessibility check will skip (fail under CI)"; fi
+
+test: lint $(AXE)
 	$(VENV)/bin/pytest
 
 # Debian's PostgreSQL and nginx, which the registry and proxy tests run (skipped without them
@@ -53,4 +59,4 @@ upgrade:
 	$(MAKE) lock UPGRADE=--upgrade
 
 clean:
-	rm -rf $(VENV) var .pytest_cache .mypy_cache .ruff_cache
+	rm -rf $(VENV) var .pytest_cache .mypy_cache .ruff_cache tests/page/node_modules

@@ -1193,6 +1193,13 @@ components:
         final:
           $ref: '#/components/schemas/MeshPublic'
           description: after the blend with the node's neighbours (the served mesh)
+        input_png:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Input Png
+          description: 'the network''s input: the cut-out on white, square, 220 x 220 grey, as a data:image/png;base64
+            URL'
       type: object
       required:
       - template

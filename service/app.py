@@ -25,7 +25,7 @@ from service.api.admission import AdmissionLimits, AdmissionMiddleware
 from service.api.middleware import RequestContextMiddleware
 from service.api.openapi import multipart_without_nulls
 from service.api.problems import install_problem_handlers
-from service.api.routes import health, models, reconstruct
+from service.api.routes import health, models, page, reconstruct
 from service.inference.pool import ModelPool
 from service.inference.sessions import SessionConfig
 from service.observability import ServiceMetrics, configure_logging
@@ -157,6 +157,8 @@ def create_app(settings: Settings) -> FastAPI:
     app.include_router(reconstruct.router)
     app.include_router(models.router)
     app.include_router(health.router)
+    app.include_router(page.router)
+    app.mount("/static", page.static_files(), name="static")
     return app
 
 

@@ -48,6 +48,21 @@ def test_no_extra_is_installed(venv):
 
 
 @pytest.mark.slow
+def test_the_installed_package_carries_the_page(venv, tmp_path):
+    """The page's static files are package data: installed (not from the source tree), the app
+    serves them."""
+    code = ("import sys; from fastapi.testclient import TestClient; from service.app import create_app; "
+            "from service.settings import Settings; from pathlib import Path; "
+            "c = TestClient(create_app(Settings(data_dir=Path(sys.argv[1]), models_dir=Path(sys.argv[1]))));"
+            "paths = ['/', '/static/app.js', '/static/vendor/three/three.module.js', "
+            "'/static/vendor/three/addons/controls/OrbitControls.js', '/static/examples/car.jpg'];"
+            "print([c.get(p).status_code for p in paths], 'Image2Mesh' in c.get('/').text)")
+    r = subprocess.run([str(venv / "bin" / "python"), "-c", code, str(tmp_path)], capture_output=True, text=True,
+                       timeout=120, cwd=tmp_path)
+    assert r.stdout.split("\n")[-2] == "[200, 200, 200, 200, 200] True", r.stdout + r.stderr
+
+
+@pytest.mark.slow
 def test_reconstruct_runs_on_a_shipped_bundle(venv, tmp_path):
     picture = np.full((192, 256), 255, np.uint8)
     picture[70:150, 40:220] = 100  # a long dark body

@@ -71,6 +71,8 @@ class StagesPublic(BaseModel):
     template: MeshPublic = Field(description="the selected graph node, undeformed")
     ffd: MeshPublic = Field(description="after the symmetric FFD")
     final: MeshPublic = Field(description="after the blend with the node's neighbours (the served mesh)")
+    input_png: str | None = Field(None, description="the network's input: the cut-out on white, square, 220 x 220 "
+                                                    "grey, as a data:image/png;base64 URL")
 
 
 class CutoutPublic(BaseModel):

@@ -15,6 +15,7 @@ across). Each stage's wall time is kept in ``timings_ms``.
 """
 from __future__ import annotations
 
+import base64
 import json
 import time
 from collections.abc import Iterator
@@ -22,6 +23,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
+import cv2
 import numpy as np
 import trimesh
 
@@ -72,6 +74,7 @@ class ReconstructResult:
     novelty: float | None = None  # LoadedModel.novelty of the input; None without a decoder
     kappa: np.ndarray | None = None  # (96 + K,) projected onto the prior; None: the regressed one
     warnings: list[str] = field(default_factory=list)
+    network_input: np.ndarray | None = None  # (220, 220) uint8: the cut-out as the encoder saw it
 
     @contextmanager
     def timed(self, stage: str) -> Iterator[None]:
@@ -147,7 +150,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("decode")
     cutout = cut_out(photo, background, params, box=wbox, mask=object_mask)
     watch.lap("background")
-    x = to_network_input(preprocess(cutout.image, cutout.mask))
+    network_input = preprocess(cutout.image, cutout.mask)
+    x = to_network_input(network_input)
     if model.mirror:
         x = with_mirrors(x)
     watch.lap("preprocess")
@@ -169,7 +173,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
                              timings_ms=watch.timings_ms,
                              cutout={"method": cutout.method, "box": shown, "fraction": round(cutout.fraction, 4)},
                              warnings=warnings(cutout, novelty, model.manifest.novelty.warning), kappa=projected,
-                             novelty=novelty)
+                             novelty=novelty, network_input=network_input)
 
 
 def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
@@ -184,6 +188,14 @@ def mesh_obj(vertices: np.ndarray, faces: np.ndarray) -> bytes:
     text = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).export(
         file_type="obj", include_normals=False, include_texture=False, header=None)
     return text.encode() if isinstance(text, str) else bytes(text)
+
+
+def _png_data_url(image: np.ndarray | None) -> str | None:
+    """``data:image/png;base64,...`` of a uint8 picture (None without one)."""
+    if image is None:
+        return None
+    ok, png = cv2.imencode(".png", np.ascontiguousarray(image))
+    return "data:image/png;base64," + base64.b64encode(png.tobytes()).decode() if ok else None
 
 
 def _mesh_json(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
@@ -217,7 +229,7 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
     }
     if stages:
         out["stages"] = {"template": _mesh_json(m.template, m.faces), "ffd": _mesh_json(m.ffd, m.faces),
-                         "final": out["mesh"]}
+                         "final": out["mesh"], "input_png": _png_data_url(result.network_input)}
     return out
 
 

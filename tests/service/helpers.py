@@ -81,3 +81,11 @@ def push(client: Any, category: str, body: bytes, *, headers: dict[str, str] | N
          name: str = "b.zip", **fields: str) -> Any:
     return client.post(f"/models/{category}/versions", files={"bundle": (name, body, "application/zip")},
                        data=fields, headers=ADMIN if headers is None else headers)
+
+
+def ship(bundle_cache: Any, root: Path, categories: tuple[str, ...] = ("car", "chair")) -> Path:
+    """``root/models/<category>/1`` for each category: the fixture bundles as a server's shipped
+    models; returns ``root``."""
+    for c in categories:
+        relabel(bundle_cache(c, "1"), root / "models" / c / "1", "1")
+    return root

@@ -42,7 +42,7 @@ def test_reconstruct_json_with_stages_and_an_explicit_bundle(monkeypatch, tmp_pa
                  "--background", "grabcut", "-o", str(out), "--bundle", str(bundle_cache("chair", "1"))]) == 0
     doc = json.loads(out.read_text())
     assert doc["category"] == "chair" and doc["background"] == "grabcut" and set(doc["stages"]) == {
-        "template", "ffd", "final"}
+        "template", "ffd", "final", "input_png"}
 
 
 def test_reconstruct_blends_with_the_manifest_s_gain(monkeypatch, tmp_path, models_dir, bundle_cache):

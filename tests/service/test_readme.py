@@ -15,7 +15,7 @@ import pytest
 from PIL import Image
 
 from service.settings import Settings
-from tests.service.helpers import relabel
+from tests.service.helpers import ship
 from tests.service.servers import serving
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -46,9 +46,7 @@ def photo() -> bytes:
 
 @pytest.fixture(scope="module")
 def server(tmp_path_factory, bundle_cache):
-    root = tmp_path_factory.mktemp("readme")
-    for c in ("car", "chair"):
-        relabel(bundle_cache(c, "1"), root / "models" / c / "1", "1")
+    root = ship(bundle_cache, tmp_path_factory.mktemp("readme"))
     with serving(root) as s:
         yield s
 

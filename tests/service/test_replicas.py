@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import httpx
 import pytest
 
-from tests.service.helpers import ADMIN, drawn_gray, encode, relabel, zip_folder
+from tests.service.helpers import ADMIN, drawn_gray, encode, relabel, ship, zip_folder
 from tests.service.servers import Server, serving, serving_together
 
 pytestmark = pytest.mark.slow
@@ -99,9 +99,7 @@ def switch(admin_url: str, method: str, path: str, **kw) -> float:
 
 @pytest.fixture
 def shared_root(tmp_path, bundle_cache):
-    for c in ("car", "chair"):
-        relabel(bundle_cache(c, "1"), tmp_path / "models" / c / "1", "1")
-    return tmp_path
+    return ship(bundle_cache, tmp_path)
 
 
 def _push(url: str, bundle_cache, tmp_path, version: str) -> float:

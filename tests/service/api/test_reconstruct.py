@@ -1,4 +1,5 @@
 """POST /reconstruct through the app's HTTP stack: the three formats, the headers, every error."""
+import base64
 import io
 import json
 
@@ -45,9 +46,15 @@ def test_obj_and_json_are_the_same_mesh_as_glb(client, png):
 
 def test_json_stages(client, png):
     doc = post_image(client, png, category="car", format="json", stages="true").json()
-    assert set(doc["stages"]) == {"template", "ffd", "final"}
+    assert set(doc["stages"]) == {"template", "ffd", "final", "input_png"}
     assert doc["stages"]["final"] == doc["mesh"]
     assert doc["stages"]["template"]["faces"] == doc["mesh"]["faces"]
+    head, data = doc["stages"]["input_png"].split(",", 1)
+    assert head == "data:image/png;base64"
+    from PIL import Image
+
+    net = Image.open(io.BytesIO(base64.b64decode(data)))
+    assert net.size == (220, 220) and net.mode == "L"
 
 
 def test_background_modes(client, png):
