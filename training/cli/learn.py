@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import time
 from pathlib import Path
 from typing import Any
@@ -119,6 +120,22 @@ def cmd_recalibrate(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_distill(args: argparse.Namespace) -> int:
+    from training.evaluation.evaluate import EvalSettings
+    from training.learn.distill import DistillConfig, distill_bundle, evaluate_metrics
+
+    config = DistillConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror,
+                           seed=args.seed, threads=args.threads)
+    settings = EvalSettings(geometry_limit=args.geometry_limit or None, workers=args.workers or os.cpu_count() or 1)
+    out = distill_bundle(args.bundle, args.data, args.out, args.version, config,
+                         evaluate=lambda b, d: evaluate_metrics(b, d, settings))
+    m = json.loads((out / "manifest.json").read_text())["metrics"]
+    print(f"distill: {summary_metrics(m)}")
+    for name, split in m.get("splits", {}).items():
+        print(f"distill: {name} split: {summary_metrics(split)}")
+    return 0
+
+
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Add train, export, evaluate and build to the ``image2mesh`` sub-commands."""
 
@@ -165,3 +182,20 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--render-scale", type=int, default=1,
                    help="the data set's render scale (the bundle's report says: 256 x 192 is 1)")
     c.set_defaults(func=cmd_recalibrate)
+
+    d = sub.add_parser("distill", help="a new version of a bundle whose encoder learnt to give photo-like pictures "
+                                       "the latent of their clean render (its heads, graph and decoder kept)")
+    d.add_argument("bundle", type=Path, help="the teacher bundle")
+    d.add_argument("--data", type=Path, required=True, help="a data set with photo-like samples (image2mesh data "
+                                                            "--photo F), ideally with --eval-count splits")
+    d.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    d.add_argument("--version", required=True, help="the new version's label")
+    d.add_argument("--epochs", type=int, default=6)
+    d.add_argument("--batch-size", type=int, default=64)
+    d.add_argument("--lr", type=float, default=1e-4)
+    d.add_argument("--no-mirror", action="store_true", help="no mirror images in training")
+    d.add_argument("--seed", type=int, default=0)
+    d.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
+    d.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
+    d.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
+    d.set_defaults(func=cmd_distill)
