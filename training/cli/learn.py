@@ -125,7 +125,7 @@ def cmd_distill(args: argparse.Namespace) -> int:
     from training.learn.distill import DistillConfig, distill_bundle, evaluate_metrics
 
     config = DistillConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror,
-                           seed=args.seed, threads=args.threads)
+                           seed=args.seed, threads=args.threads, clean_weight=args.clean_weight)
     settings = EvalSettings(geometry_limit=args.geometry_limit or None, workers=args.workers or os.cpu_count() or 1)
     out = distill_bundle(args.bundle, args.data, args.out, args.version, config,
                          evaluate=lambda b, d: evaluate_metrics(b, d, settings))
@@ -194,6 +194,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--batch-size", type=int, default=64)
     d.add_argument("--lr", type=float, default=1e-4)
     d.add_argument("--no-mirror", action="store_true", help="no mirror images in training")
+    d.add_argument("--clean-weight", type=float, default=1.0,
+                   help="a clean picture's loss weight against a photo-like one's (default 1)")
     d.add_argument("--seed", type=int, default=0)
     d.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
     d.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")

@@ -47,6 +47,9 @@ class DistillConfig:
     mirror: bool = True
     seed: int = 0
     threads: int | None = None
+    #: the weight of a clean picture's loss against a photo-like one's (1: the same); above 1 keeps
+    #: the clean path closer to the teacher's latents, which the heads were trained on
+    clean_weight: float = 1.0
 
 
 def teacher_latents(encoder: Path, images: np.ndarray, batch: int = 256) -> np.ndarray:
@@ -78,9 +81,15 @@ def _batches(n: int, size: int, rng: np.random.Generator) -> list[np.ndarray]:
     return [order[i:i + size] for i in range(0, n, size)]
 
 
-def latent_loss(student: Encoder, images: np.ndarray, targets: np.ndarray, scale: torch.Tensor) -> torch.Tensor:
+def latent_loss(student: Encoder, images: np.ndarray, targets: np.ndarray, scale: torch.Tensor,
+                weights: np.ndarray | None = None) -> torch.Tensor:
+    """The mean square latent difference in units of ``scale``; ``weights``: one per picture."""
     x = torch.from_numpy(to_network_input(images))
-    return (((student(x) - torch.from_numpy(targets)) / scale) ** 2).mean()
+    per_picture = (((student(x) - torch.from_numpy(targets)) / scale) ** 2).mean(dim=1)
+    if weights is None:
+        return per_picture.mean()
+    w = torch.from_numpy(weights.astype(np.float32))
+    return (per_picture * w).sum() / w.sum()
 
 
 def train_student(student: Encoder, train: Dataset, latents: np.ndarray, mirrored: np.ndarray | None,
@@ -97,6 +106,7 @@ def train_student(student: Encoder, train: Dataset, latents: np.ndarray, mirrore
     scale = torch.from_numpy(latents.std(axis=0) + 1e-3)
     optimiser = torch.optim.Adam(student.parameters(), lr=config.lr, weight_decay=config.weight_decay)
     photo_test = test.background >= 3
+    weights = np.where(train.background >= 3, 1.0, config.clean_weight)
     log = []
 
     def test_loss(mask: np.ndarray) -> float:
@@ -119,7 +129,7 @@ def train_student(student: Encoder, train: Dataset, latents: np.ndarray, mirrore
                 flip = rng.random(len(idx)) < 0.5
                 images = np.where(flip[:, None, None], images[:, :, ::-1], images)
                 targets = np.where(flip[:, None], mirrored[idx], targets)
-            loss = latent_loss(student, np.ascontiguousarray(images), targets, scale)
+            loss = latent_loss(student, np.ascontiguousarray(images), targets, scale, weights[idx])
             optimiser.zero_grad()
             loss.backward()
             optimiser.step()
