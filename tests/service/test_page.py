@@ -98,7 +98,7 @@ def page(browser, server):
 
 def reconstruct_example(page, name: str = "Car", box: tuple[float, float, float, float] = (0.2, 0.3, 0.8, 0.85)):
     page.get_by_role("button", name=name, exact=True).click()
-    page.wait_for_function("document.getElementById('photo').width > 0")
+    page.wait_for_function("document.getElementById('status').textContent.startsWith('Photo ')")
     page.locator("#photo").scroll_into_view_if_needed()
     r = page.locator("#photo").bounding_box()
     page.mouse.move(r["x"] + r["width"] * box[0], r["y"] + r["height"] * box[1])
@@ -215,7 +215,7 @@ def test_the_upload_and_buttons_work_from_the_keyboard(page):
     assert "file" in seen and "Car" in seen
     page.get_by_role("button", name="Car", exact=True).focus()
     page.keyboard.press("Enter")
-    page.wait_for_function("document.getElementById('photo').width > 0")
+    page.wait_for_function("document.getElementById('status').textContent.startsWith('Photo ')")
     page.locator("#go").focus()
     page.keyboard.press("Enter")
     page.wait_for_function("document.getElementById('status').textContent.startsWith('Done')", timeout=60000)
