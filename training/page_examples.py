@@ -37,3 +37,26 @@ def write_examples(out: Path = OUT, width: int = 480, height: int = 360) -> list
 if __name__ == "__main__":
     for p in write_examples(Path(sys.argv[1]) if len(sys.argv) > 1 else OUT):
         print(f"wrote {p} ({p.stat().st_size // 1024} KB)")
+
+
+def write_photo_set(out: Path, seed: int = 3, width: int = 480, height: int = 360) -> Path:
+    """A folder in the layout of the project's photo set (``images/``, ``boxes.csv``) with one
+    photo-like render per category, of a built-in model drawn with ``seed`` (not the shipped
+    graphs' seed 0), boxed by its visible pixels: for ``benchmarks/photo_sheet.py --overview``."""
+    from training.data.photo import render_photo
+    from training.render import View
+    from training.shapes import CATEGORIES, generate
+
+    (out / "images").mkdir(parents=True, exist_ok=True)
+    rows = ["image,category,x0,y0,x1,y1,occluded,notes"]
+    rng = np.random.default_rng(seed)
+    for category in CATEGORIES:
+        shape = next(iter(generate(category, 1, seed=seed)))
+        view = View(azimuth=float(rng.uniform(20, 160)), elevation=float(rng.uniform(8, 25)))
+        rgb, mask = render_photo(shape.mesh, view, rng, width=width, height=height)
+        ys, xs = np.nonzero(mask)
+        name = f"{category}.jpg"
+        Image.fromarray(rgb).save(out / "images" / name, quality=90)
+        rows.append(f"{name},{category},{xs.min()},{ys.min()},{xs.max() + 1},{ys.max() + 1},no,{shape.name}")
+    (out / "boxes.csv").write_text("\n".join(rows) + "\n")
+    return out
