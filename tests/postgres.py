@@ -12,23 +12,18 @@ import glob
 import os
 import pwd
 import shutil
-import socket
 import subprocess
 import tempfile
 import time
 from pathlib import Path
+
+from tests.service.servers import free_port
 
 SUPERUSER = "postgres"
 
 
 class PostgresUnavailable(RuntimeError):
     pass
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def server_binaries() -> Path | None:
@@ -45,7 +40,7 @@ class PostgresServer:
     """``start()`` / ``stop()``; ``url(database)`` is a SQLAlchemy URL on 127.0.0.1:``port``."""
 
     def __init__(self) -> None:
-        self.port = _free_port()
+        self.port = free_port()
         self.root: Path | None = None
         self.bin: Path | None = None
         self.user: pwd.struct_passwd | None = None

@@ -129,27 +129,14 @@ def recalibrate(bundle: Path, out_root: Path, version: str, settings: DataSettin
     manifest that adds ``calibration`` (``calibrate_bundle``) and ``prior`` (the sampler's dP
     bounds on the bundle's graph). Written to a temporary folder, then renamed."""
     import json
-    import shutil
-    import tempfile
     import time
 
-    from service.bundle import is_label, read_manifest
+    from service.bundle import read_manifest
+    from training.files import new_version
     from training.learn.export import prior_section
 
-    bundle = Path(bundle)
-    manifest = json.loads((bundle / "manifest.json").read_text())
-    read_manifest(bundle)  # a valid bundle, or a clear error naming it
-    if not is_label(version):
-        raise ValueError(f"{version!r} is not a version label ([A-Za-z0-9._-], 1-64 characters)")
-    target = Path(out_root) / manifest["category"] / version
-    if target.exists():
-        raise FileExistsError(f"{target} already exists; a version never changes (choose another --version)")
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
-    try:
-        for name in manifest["files"]:
-            shutil.copyfile(bundle / name, staging / name)
-        manifest["prior"] = prior_section(bundle / "graph.npz", manifest["training"].get("data_sampler"))
+    with new_version(bundle, out_root, version) as (staging, manifest):
+        manifest["prior"] = prior_section(staging / "graph.npz", manifest["training"].get("data_sampler"))
         (staging / "manifest.json").write_text(json.dumps(manifest))
         calibration = calibrate_bundle(staging, settings, samples=samples)
         manifest.update(version=version, calibration=calibration,
@@ -159,8 +146,4 @@ def recalibrate(bundle: Path, out_root: Path, version: str, settings: DataSettin
                                           "render_scale": settings.render_scale}
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
         read_manifest(staging)
-        staging.rename(target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    return target
+    return Path(out_root) / manifest["category"] / version

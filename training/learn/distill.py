@@ -19,8 +19,6 @@ distillation in the manifest, checks it as a push would, and renames it into pla
 from __future__ import annotations
 
 import json
-import shutil
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
@@ -30,11 +28,11 @@ from typing import Any
 import numpy as np
 import torch
 
-from service.bundle import DEFAULT_NOVELTY_WARNING, is_label, read_manifest
+from service.bundle import DEFAULT_NOVELTY_WARNING
 from service.bundle.digest import sha256_file
 from service.imaging.preprocess import to_network_input
 from training.data.dataset import Dataset, load_dataset
-from training.files import portable_path
+from training.files import new_version, portable_path
 from training.learn.nets.cae import Encoder
 
 
@@ -54,9 +52,9 @@ class DistillConfig:
 
 def teacher_latents(encoder: Path, images: np.ndarray, batch: int = 256) -> np.ndarray:
     """(N, 2048) float32: the ONNX ``encoder`` on (N, 220, 220) uint8 pictures."""
-    import onnxruntime as ort
+    from service.inference.sessions import SessionConfig, create_session
 
-    session = ort.InferenceSession(str(encoder), providers=["CPUExecutionProvider"])
+    session = create_session(encoder, SessionConfig(intra_op_threads=0))
     out = [session.run(["latent"], {"image": to_network_input(images[i:i + batch])})[0]
            for i in range(0, len(images), batch)]
     return np.concatenate(out).astype(np.float32)
@@ -147,47 +145,37 @@ def distill_bundle(teacher: Path, data: Path, out_root: Path, version: str, conf
                    say: Callable[[str], None] = print) -> Path:
     """``out_root/<category>/<version>``: ``teacher`` with a distilled ``encoder.onnx`` (module
     docstring). ``evaluate(bundle, data)`` gives the new bundle's metrics (default: Table 1 on the
-    data set's evaluation splits, ``training.evaluation.evaluate.evaluate_splits``)."""
+    data set's evaluation splits, ``evaluate_metrics``)."""
     from service.serving import validate_bundle
     from training.learn.export import export_onnx
 
     config = config or DistillConfig()
     teacher = Path(teacher)
-    manifest = json.loads((teacher / "manifest.json").read_text())
-    read_manifest(teacher)
-    if not is_label(version):
-        raise ValueError(f"{version!r} is not a version label ([A-Za-z0-9._-], 1-64 characters)")
-    target = Path(out_root) / manifest["category"] / version
-    if target.exists():
-        raise FileExistsError(f"{target} already exists; a version never changes (choose another --version)")
-    dataset = load_dataset(Path(data))
-    if dataset.target is None:
-        raise ValueError(f"{data}: the data set has no clean-render targets (write it with --photo)")
-    if int(dataset.manifest["nodes"]) != int(manifest["graph"]["nodes"]):
-        raise ValueError(f"{data}: the data set has {dataset.manifest['nodes']} nodes, "
-                         f"the bundle {manifest['graph']['nodes']}")
     t_start = time.perf_counter()
-    train, test = dataset.train(), dataset.test()
-    encoder = teacher / "encoder.onnx"
-    latents = teacher_latents(encoder, train.clean)
-    mirrored = teacher_latents(encoder, np.ascontiguousarray(train.clean[:, :, ::-1])) if config.mirror else None
-    test_latents = teacher_latents(encoder, test.clean)
-    student = student_from(encoder)
-    log = train_student(student, train, latents, mirrored, test, test_latents, config, say)
+    with new_version(teacher, out_root, version) as (staging, manifest):
+        dataset = load_dataset(Path(data))
+        if dataset.target is None:
+            raise ValueError(f"{data}: the data set has no clean-render targets (write it with --photo)")
+        if int(dataset.manifest["nodes"]) != int(manifest["graph"]["nodes"]):
+            raise ValueError(f"{data}: the data set has {dataset.manifest['nodes']} nodes, "
+                             f"the bundle {manifest['graph']['nodes']}")
+        train, test = dataset.train(), dataset.test()
+        encoder = teacher / "encoder.onnx"
+        latents = teacher_latents(encoder, train.clean)
+        mirrored = teacher_latents(encoder, np.ascontiguousarray(train.clean[:, :, ::-1])) if config.mirror else None
+        test_latents = teacher_latents(encoder, test.clean)
+        student = student_from(encoder)
+        log = train_student(student, train, latents, mirrored, test, test_latents, config, say)
 
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{version}-", dir=target.parent))
-    try:
-        for name in manifest["files"]:
-            shutil.copyfile(teacher / name, staging / name)
         student.eval()
         export_onnx(student, torch.zeros(2, 1, 220, 220), staging / "encoder.onnx", "image", "latent")
         manifest["files"]["encoder.onnx"] = sha256_file(staging / "encoder.onnx")
         manifest.pop("size_options", None)  # measured on the teacher's files
+        teacher_version = manifest["version"]
         manifest.update(version=version, created_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         manifest["training"] = {**manifest["training"], "source": {
             "kind": "distilled",
-            "teacher": {"category": manifest["category"], "version": read_manifest(teacher).version,
+            "teacher": {"category": manifest["category"], "version": teacher_version,
                         "source": manifest["training"].get("source")},
             "data_path": portable_path(data), "data_size": len(dataset), "train_size": len(train),
             "photo": dataset.manifest.get("photo"), "config": asdict(config), "log": log,
@@ -201,10 +189,7 @@ def distill_bundle(teacher: Path, data: Path, out_root: Path, version: str, conf
                                    "warning": DEFAULT_NOVELTY_WARNING, "score_p99": silhouette["score_p99"]}
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
         validate_bundle(staging, category=manifest["category"])
-        staging.rename(target)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
+    target = Path(out_root) / manifest["category"] / version
     say(f"distill: {target} ({time.perf_counter() - t_start:.0f} s)")
     return target
 
