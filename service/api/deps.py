@@ -1,7 +1,9 @@
 """Every dependency of the routes, as ``Annotated[..., Depends(...)]`` aliases.
 
 What the lifespan made (settings, registry, metrics) lives on ``app.state`` and is reached only
-through these.
+through these. Each is an ``async def`` that never blocks: FastAPI runs a plain ``def``
+dependency in the thread pool, one thread hop each, which cost a reconstruction about 2 ms of its
+11 at concurrency 1 (BENCHMARKS.md); the routes themselves stay plain ``def`` where they block.
 """
 from __future__ import annotations
 
@@ -22,15 +24,15 @@ _bearer = HTTPBearer(auto_error=False, description="`Authorization: Bearer <toke
 _ACTOR = re.compile(r"[^A-Za-z0-9@._:+ -]")
 
 
-def get_settings(request: Request) -> Settings:
+async def get_settings(request: Request) -> Settings:
     return request.app.state.settings
 
 
-def get_registry(request: Request) -> ModelRegistry:
+async def get_registry(request: Request) -> ModelRegistry:
     return request.app.state.registry
 
 
-def get_metrics(request: Request) -> ServiceMetrics:
+async def get_metrics(request: Request) -> ServiceMetrics:
     return request.app.state.metrics
 
 
@@ -50,18 +52,18 @@ def _check_token(credentials: HTTPAuthorizationCredentials | None, token: Secret
         raise HTTPException(403, "the bearer token is wrong")
 
 
-def require_admin(credentials: Credentials, settings: SettingsDep) -> None:
+async def require_admin(credentials: Credentials, settings: SettingsDep) -> None:
     """401 without a bearer token, 403 with a wrong one (or while no admin token is set)."""
     _check_token(credentials, settings.admin_token, "this admin endpoint")
 
 
-def require_reconstruct_token(credentials: Credentials, settings: SettingsDep) -> None:
+async def require_reconstruct_token(credentials: Credentials, settings: SettingsDep) -> None:
     """Open unless ``IMAGE2MESH_RECONSTRUCT_TOKEN`` is set; then as ``require_admin`` with that token."""
     if settings.reconstruct_token is not None:
         _check_token(credentials, settings.reconstruct_token, "reconstruct")
 
 
-def require_multipart(request: Request) -> None:
+async def require_multipart(request: Request) -> None:
     """415 for a body that is not multipart/form-data (before the fields are looked at)."""
     content_type = request.headers.get("content-type", "")
     if not content_type.lower().startswith("multipart/form-data"):
@@ -69,7 +71,7 @@ def require_multipart(request: Request) -> None:
                                    "send multipart/form-data")
 
 
-def get_actor(request: Request) -> str:
+async def get_actor(request: Request) -> str:
     """Who makes a registry change: the ``X-Actor`` header (or ``admin``) and the client's address."""
     name = _ACTOR.sub("", request.headers.get("x-actor", ""))[:100].strip() or "admin"
     host = request.client.host if request.client else "unknown"

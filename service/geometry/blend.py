@@ -135,7 +135,7 @@ def blend_weights(alphas: np.ndarray, node: int, neighbours: np.ndarray,
     if total < MIN_ALPHA_SUM:
         return 1.0, np.zeros_like(a_n)
     a_n = gain * a_n / total
-    return 1.0 - float(a_n.sum()), a_n
+    return max(1.0 - float(a_n.sum()), 0.0), a_n  # max: the sum may round to just above 1
 
 
 def blend(S_ffd: np.ndarray, V_c: np.ndarray, correspondences: np.ndarray, weights: np.ndarray) -> np.ndarray:

@@ -37,6 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from .ffd import N_CONTROL, N_FREE, bernstein_matrix
+from .meshfiles import MeshFaces
 
 FORMAT_VERSION = 1
 
@@ -74,6 +75,7 @@ class CategoryGraph:
     edge_threshold: float = float("nan")
     build_info: dict = field(default_factory=dict)
     _bernstein: dict[int, np.ndarray] = field(default_factory=dict, repr=False, compare=False)
+    _mesh_faces: dict[int, MeshFaces] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def n_nodes(self) -> int:
@@ -89,6 +91,13 @@ class CategoryGraph:
             n = self.nodes[node]
             self._bernstein[node] = bernstein_matrix(n.vertices, n.lattice)
         return self._bernstein[node]
+
+    def mesh_faces(self, node: int) -> MeshFaces:
+        """Node c's faces encoded for the served files (``service.geometry.meshfiles``), once per
+        graph object."""
+        if node not in self._mesh_faces:
+            self._mesh_faces[node] = MeshFaces.of(self.nodes[node].faces)
+        return self._mesh_faces[node]
 
     def validate(self) -> None:
         """Raise GraphError if the arrays disagree with each other."""

@@ -58,17 +58,22 @@ class Photo:
     """A decoded image at working size.
 
     gray : (h, w) uint8, the networks' grey levels (Pillow's ITU-R 601 luma)
-    rgb : (h, w, 3) uint8, the same pixels in colour (for background removal)
+    colour : (h, w, 3) uint8, the same pixels in colour, or None for a grey image (``rgb``)
     alpha : (h, w) bool or None, the opaque pixels where the file has transparency
     size : (width, height) of the image as displayed at full resolution (after EXIF orientation)
     scale : working pixels per displayed pixel (h / height), 1 when nothing was reduced
     """
 
     gray: np.ndarray
-    rgb: np.ndarray
+    colour: np.ndarray | None
     alpha: np.ndarray | None
     size: tuple[int, int]
     scale: float
+
+    @property
+    def rgb(self) -> np.ndarray:
+        """(h, w, 3) uint8 colour (for background removal): a grey image's grey in three channels."""
+        return self.colour if self.colour is not None else np.repeat(self.gray[..., None], 3, axis=2)
 
 
 def decode_image(data: bytes, *, max_bytes: int, max_pixels: int) -> np.ndarray:
@@ -120,9 +125,13 @@ def decode_photo(data: bytes, *, max_bytes: int, max_pixels: int, max_side: int 
 
 def _photo(img: Image.Image, size: tuple[int, int], max_side: int | None) -> Photo:
     alpha = _opaque(img)
+    rgb: np.ndarray | None
     if img.mode in _WIDE_MODES:
-        gray = _wide_to_gray(img)
-        rgb = np.repeat(gray[..., None], 3, axis=2)
+        gray, rgb = _wide_to_gray(img), None
+    elif img.mode == "L":  # no colour to keep
+        gray, rgb = np.array(img, dtype=np.uint8), None
+    elif img.mode == "RGB":  # the same luma as through the array, without the copies
+        gray, rgb = np.array(img.convert("L"), dtype=np.uint8), np.array(img, dtype=np.uint8)
     else:
         rgb = _to_rgb(img)
         gray = np.asarray(Image.fromarray(rgb).convert("L"), dtype=np.uint8).copy()  # Pillow's ITU-R 601 luma
@@ -131,10 +140,10 @@ def _photo(img: Image.Image, size: tuple[int, int], max_side: int | None) -> Pho
         k = max_side / max(h, w)
         dsize = (max(1, round(w * k)), max(1, round(h * k)))
         gray = cv2.resize(gray, dsize, interpolation=cv2.INTER_AREA)
-        rgb = cv2.resize(rgb, dsize, interpolation=cv2.INTER_AREA)
+        rgb = None if rgb is None else cv2.resize(rgb, dsize, interpolation=cv2.INTER_AREA)
         if alpha is not None:
             alpha = cv2.resize(alpha.astype(np.uint8) * 255, dsize, interpolation=cv2.INTER_AREA) >= 128
-    return Photo(gray=gray, rgb=rgb, alpha=alpha, size=size, scale=gray.shape[0] / size[1])
+    return Photo(gray=gray, colour=rgb, alpha=alpha, size=size, scale=gray.shape[0] / size[1])
 
 
 def _opaque(img: Image.Image) -> np.ndarray | None:

@@ -26,10 +26,11 @@ SILHOUETTE_LEVEL = 0.9
 
 def raw_errors(kind: str, images: np.ndarray, reconstructions: np.ndarray) -> np.ndarray:
     """(N,) float64 raw errors of network images (N, 1, H, W) against the decoder's (N, 1, H, W)."""
-    x = np.asarray(images, np.float64).reshape(len(images), -1)
-    r = np.asarray(reconstructions, np.float64).reshape(len(reconstructions), -1)
-    if kind == "pixels":
-        return np.mean((r - x) ** 2, axis=1)
+    x = np.asarray(images).reshape(len(images), -1)
+    r = np.asarray(reconstructions).reshape(len(reconstructions), -1)
+    if kind == "pixels":  # the differences in the images' own float32, summed in float64
+        d = r - x
+        return np.einsum("ij,ij->i", d, d, dtype=np.float64) / d.shape[1]
     if kind == "silhouette":
         a, b = x < SILHOUETTE_LEVEL, r < SILHOUETTE_LEVEL
         union = (a | b).sum(axis=1)

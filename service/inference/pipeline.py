@@ -6,8 +6,8 @@ background (the client's mask, the alpha channel, or GrabCut from the client's b
 regressor (a bundle with ``inference.mirror`` runs the image and its mirror image as one batch and
 averages the answers, ``service.inference.model``) -> geometry (node c = arg max logits, symmetric
 FFD of kappa[:96], blend by kappa[96:], ``service.geometry.reconstruct``, after kappa is projected
-onto the synthetic prior, ``service.geometry.blend.project_kappa``) -> export (GLB / OBJ
-through trimesh, or JSON).
+onto the synthetic prior, ``service.geometry.blend.project_kappa``) -> export (GLB, OBJ or JSON,
+``service.geometry.meshfiles``).
 
 Meshes are in the canonical frame of DESIGN section 2: +Y up, the object's front towards -Z, mirror
 plane X = 0, centred, bounding-box diagonal 1 (so a glTF viewer shows it upright, about one metre
@@ -25,10 +25,10 @@ from typing import Any, Literal
 
 import cv2
 import numpy as np
-import trimesh
 
 from service.bundle import DEFAULT_NOVELTY_WARNING
 from service.errors import DeadlineExceeded
+from service.geometry import meshfiles
 from service.geometry.blend import project_kappa
 from service.geometry.reconstruct import Reconstruction, reconstruct
 from service.imaging.background import (
@@ -176,20 +176,6 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
                              novelty=novelty, network_input=network_input)
 
 
-def mesh_glb(vertices: np.ndarray, faces: np.ndarray) -> bytes:
-    """Binary glTF of one mesh (vertex order kept), in the canonical frame (glTF's +Y up)."""
-    body = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).export(file_type="glb")
-    assert isinstance(body, bytes)
-    return body
-
-
-def mesh_obj(vertices: np.ndarray, faces: np.ndarray) -> bytes:
-    """Wavefront OBJ text of one mesh (vertex order kept, no normals)."""
-    text = trimesh.Trimesh(vertices=vertices, faces=faces, process=False).export(
-        file_type="obj", include_normals=False, include_texture=False, header=None)
-    return text.encode() if isinstance(text, str) else bytes(text)
-
-
 def _png_data_url(image: np.ndarray | None) -> str | None:
     """``data:image/png;base64,...`` of a uint8 picture (None without one)."""
     if image is None:
@@ -198,14 +184,9 @@ def _png_data_url(image: np.ndarray | None) -> str | None:
     return "data:image/png;base64," + base64.b64encode(png.tobytes()).decode() if ok else None
 
 
-def _mesh_json(vertices: np.ndarray, faces: np.ndarray) -> dict[str, Any]:
-    return {"vertices": np.round(np.asarray(vertices, np.float64), 6).tolist(),
-            "faces": np.asarray(faces, np.int64).tolist()}
-
-
 def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
-    """The JSON form of DESIGN section 4 (plus ``stages`` when asked for)."""
-    m, p = result.mesh, result.prediction
+    """The JSON form of DESIGN section 4 without its meshes (``_meshes_json`` writes them)."""
+    p = result.prediction
     kappa = p.kappa.astype(np.float64) if result.kappa is None else result.kappa
     out: dict[str, Any] = {
         "category": result.model.category,
@@ -225,29 +206,39 @@ def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
         "novelty": None if result.novelty is None else round(result.novelty, 4),
         "warnings": result.warnings,
         "timings_ms": {},
-        "mesh": _mesh_json(m.final, m.faces),
     }
-    if stages:
-        out["stages"] = {"template": _mesh_json(m.template, m.faces), "ffd": _mesh_json(m.ffd, m.faces),
-                         "final": out["mesh"], "input_png": _png_data_url(result.network_input)}
     return out
+
+
+def _meshes_json(result: ReconstructResult, *, stages: bool) -> str:
+    """``"mesh":{...}`` (and ``,"stages":{...}``) of the JSON answer, as text."""
+    m = result.mesh
+    faces = result.model.graph.mesh_faces(m.node)
+    final = meshfiles.json_mesh(m.final, faces)
+    text = '"mesh":' + final
+    if stages:
+        text += (',"stages":{"template":' + meshfiles.json_mesh(m.template, faces) + ',"ffd":'
+                 + meshfiles.json_mesh(m.ffd, faces) + ',"final":' + final + ',"input_png":'
+                 + json.dumps(_png_data_url(result.network_input)) + "}")
+    return text
 
 
 def export_result(result: ReconstructResult, fmt: MeshFormat, *, stages: bool = False) -> ReconstructOutput:
     """The response body of ``result`` in ``fmt``; the time it takes is the ``export`` stage (for
     JSON all but writing the small head with the timings themselves)."""
     with result.timed("export"):
+        faces = result.model.graph.mesh_faces(result.mesh.node)
         if fmt == "glb":
-            body = mesh_glb(result.mesh.final, result.mesh.faces)
+            body = meshfiles.glb(result.mesh.final, faces)
         elif fmt == "obj":
-            body = mesh_obj(result.mesh.final, result.mesh.faces)
+            body = meshfiles.obj(result.mesh.final, faces)
         else:
             doc = result_json(result, stages=stages)
-            meshes = json.dumps({k: doc.pop(k) for k in ("mesh", "stages") if k in doc}, separators=(",", ":"))
+            meshes = _meshes_json(result, stages=stages)
     if fmt == "json":
         doc["timings_ms"] = {k: round(v, 3) for k, v in result.timings_ms.items()}
         head = json.dumps(doc, separators=(",", ":"))
-        body = (head[:-1] + "," + meshes[1:]).encode()
+        body = (head[:-1] + "," + meshes + "}").encode()
     return ReconstructOutput(body=body, media_type=MEDIA_TYPES[fmt], result=result)
 
 

@@ -39,4 +39,9 @@ def create_session(path: Path, config: SessionConfig) -> ort.InferenceSession:
     options.execution_mode = ort.ExecutionMode.ORT_SEQUENTIAL
     options.graph_optimization_level = ort.GraphOptimizationLevel.ORT_ENABLE_ALL
     options.log_severity_level = 3
+    # int8 weights (DequantizeLinear of a constant, the bundles' ``quantize``) are turned into
+    # float32 constants once, at load: otherwise onnxruntime keeps the QDQ pattern and dequantizes
+    # every weight again at every run, 2-4x the heads' time at batch 1-2 (BENCHMARKS.md), while
+    # its arena holds the float32 copies anyway.
+    options.add_session_config_entry("session.disable_quant_qdq", "1")
     return ort.InferenceSession(str(path), sess_options=options, providers=providers(config))
