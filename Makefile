@@ -14,7 +14,7 @@ TORCH_WHEELS ?= $(PIP_FIND_LINKS)
 COMPILE = UV_FIND_LINKS="$(TORCH_WHEELS)" $(VENV)/bin/uv pip compile --quiet --python-version 3.11 \
 	--generate-hashes --custom-compile-command "make lock"
 
-.PHONY: run test lint venv lock upgrade clean system
+.PHONY: run test lint venv lock upgrade clean system bench
 
 $(STAMP): $(LOCK) pyproject.toml
 	@test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -40,7 +40,11 @@ $(AXE): tests/page/package-lock.json
 test: lint $(AXE)
 	$(VENV)/bin/pytest
 
-# Debian's PostgreSQL and nginx, which the registry and proxy tests run (skipped without them
+# The benchmark suite: BENCHMARKS.md, docs/benchmarks/ (about 25 minutes; needs wrk, `make system`)
+bench: $(STAMP)
+	$(PY) -m benchmarks.suite
+
+# Debian's PostgreSQL, nginx, Chromium and wrk, which the registry, proxy, page and benchmark tests run (skipped without them
 # outside CI); as root with apt-get.
 system:
 	bash .ci/system-packages

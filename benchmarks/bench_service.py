@@ -48,8 +48,10 @@ def _save(nodes: list, inputs: list, outputs: list, weights: dict[str, np.ndarra
     onnx.save(model, str(path))
 
 
-def paper_bundle(folder: Path, category: str = "car") -> Path:
-    """A bundle of the paper's network and graph sizes with random weights."""
+def paper_bundle(folder: Path, category: str = "car", nodes: int = K, subdivisions: int = 4) -> Path:
+    """A bundle of the paper's network and graph sizes with random weights: ``nodes`` graph nodes
+    (K), each an icosphere of ``subdivisions`` (4: 2,562 vertices; 3: 642, 5: 10,242, 6: 40,962)."""
+    K = nodes
     folder.mkdir(parents=True)
     rng = np.random.default_rng(0)
     t = helper.make_tensor_value_info
@@ -73,12 +75,12 @@ def paper_bundle(folder: Path, category: str = "car") -> Path:
                  helper.make_node("Add", ["o", "b2"], [out])]
         _save(nodes, [t("latent", TensorProto.FLOAT, ["N", 2048])], [t(out, TensorProto.FLOAT, ["N", width])], w,
               folder / f"{name}.onnx")
-    sphere = trimesh.creation.icosphere(subdivisions=4)
+    sphere = trimesh.creation.icosphere(subdivisions=subdivisions)
     nodes_ = []
     for c in range(K):
         v = to_canonical(sphere.vertices * rng.uniform(0.5, 1.5, 3))
         nodes_.append(Node(f"{category}_{c}", v, np.asarray(sphere.faces, np.int64), control_points(*lattice_box(v))))
-    neighbors = [np.array([(c + d) % K for d in range(1, 6)], np.int64) for c in range(K)]
+    neighbors = [np.array([(c + d) % K for d in range(1, min(6, K))], np.int64) for c in range(K)]
     corr = [np.stack([nodes_[c].vertices + rng.normal(0, 0.003, nodes_[c].vertices.shape) for _ in nb])
             for c, nb in enumerate(neighbors)]
     save_graph(CategoryGraph(category, nodes_, neighbors, corr, np.zeros((K, K, 32, 3)), np.ones((K, K))),

@@ -108,3 +108,21 @@ def expand_symmetric(dP: np.ndarray) -> np.ndarray:
 def deform(B: np.ndarray, P: np.ndarray, dP: np.ndarray) -> np.ndarray:
     """(n, 3) float64 ``S_ffd = B @ (P + Phi(dP))``; B (n, 64), P (64, 3), dP (32, 3)."""
     return B @ (np.asarray(P, np.float64) + expand_symmetric(dP))
+
+
+def bernstein_factors(points: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """(3, n, 4) float64: the three factors of ``bernstein_matrix`` (B[i, 16a + 4b + c] is
+    ``f[0, i, a] * f[1, i, b] * f[2, i, c]``), a sixteenth of its size."""
+    lo, hi = box_of_lattice(P)
+    stu = (np.asarray(points, np.float64) - lo) / (hi - lo)
+    return np.stack([_bernstein(stu[:, 0]), _bernstein(stu[:, 1]), _bernstein(stu[:, 2])])
+
+
+def deform_factored(factors: np.ndarray, P: np.ndarray, dP: np.ndarray) -> np.ndarray:
+    """``deform`` from the ``bernstein_factors`` of the points (the same (n, 3) to rounding): the
+    trivariate sum taken one axis at a time."""
+    bs, bt, bu = factors
+    n = len(bs)
+    q = (np.asarray(P, np.float64) + expand_symmetric(dP)).reshape(4, 48)  # [a, (b, c, xyz)]
+    t = np.einsum("ib,ibk->ik", bt, (bs @ q).reshape(n, 4, 12)).reshape(n, 4, 3)
+    return np.einsum("ic,icd->id", bu, t)

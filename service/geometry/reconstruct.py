@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .blend import blend, blend_weights, project_kappa, shrink_kappa, unpack_kappa
-from .ffd import deform
+from .ffd import deform_factored
 from .graph import CategoryGraph, GraphError
 
 
@@ -46,7 +46,7 @@ def reconstruct(graph: CategoryGraph, node: int, kappa: np.ndarray, gain: float 
         kappa = project_kappa(kappa, node, graph.neighbors[node], *dp_bounds)
     dP, alphas = unpack_kappa(shrink_kappa(kappa, node, shrink), graph.n_nodes)
     n = graph.nodes[node]
-    s_ffd = deform(graph.bernstein(node), n.lattice, dP)
+    s_ffd = deform_factored(graph.ffd_factors(node), n.lattice, dP)
     a_c, weights = blend_weights(alphas, node, graph.neighbors[node], gain)
     final = blend(s_ffd, n.vertices, graph.correspondences[node], weights)
     return Reconstruction(node=node, faces=n.faces, template=n.vertices, ffd=s_ffd, final=final,

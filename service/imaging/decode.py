@@ -23,6 +23,7 @@ import io
 import math
 import warnings
 from dataclasses import dataclass
+from functools import cached_property
 
 import cv2
 import numpy as np
@@ -58,7 +59,8 @@ class Photo:
     """A decoded image at working size.
 
     gray : (h, w) uint8, the networks' grey levels (Pillow's ITU-R 601 luma)
-    colour : (h, w, 3) uint8, the same pixels in colour, or None for a grey image (``rgb``)
+    colour : (H, W, 3) uint8, the same pixels in colour before any reduction to the working size,
+        or None for a grey image (``rgb`` is the colour at working size)
     alpha : (h, w) bool or None, the opaque pixels where the file has transparency
     size : (width, height) of the image as displayed at full resolution (after EXIF orientation)
     scale : working pixels per displayed pixel (h / height), 1 when nothing was reduced
@@ -70,10 +72,17 @@ class Photo:
     size: tuple[int, int]
     scale: float
 
-    @property
+    @cached_property
     def rgb(self) -> np.ndarray:
-        """(h, w, 3) uint8 colour (for background removal): a grey image's grey in three channels."""
-        return self.colour if self.colour is not None else np.repeat(self.gray[..., None], 3, axis=2)
+        """(h, w, 3) uint8 colour (for background removal): a grey image's grey in three channels.
+        Made at the first use: only GrabCut needs it, and reducing a colour photo to the working
+        size costs more than the rest of the decode (4 ms at 0.5 MP)."""
+        if self.colour is None:
+            return np.repeat(self.gray[..., None], 3, axis=2)
+        h, w = self.gray.shape
+        if self.colour.shape[:2] == (h, w):
+            return self.colour
+        return cv2.resize(self.colour, (w, h), interpolation=cv2.INTER_AREA)
 
 
 def decode_image(data: bytes, *, max_bytes: int, max_pixels: int) -> np.ndarray:
@@ -140,7 +149,6 @@ def _photo(img: Image.Image, size: tuple[int, int], max_side: int | None) -> Pho
         k = max_side / max(h, w)
         dsize = (max(1, round(w * k)), max(1, round(h * k)))
         gray = cv2.resize(gray, dsize, interpolation=cv2.INTER_AREA)
-        rgb = None if rgb is None else cv2.resize(rgb, dsize, interpolation=cv2.INTER_AREA)
         if alpha is not None:
             alpha = cv2.resize(alpha.astype(np.uint8) * 255, dsize, interpolation=cv2.INTER_AREA) >= 128
     return Photo(gray=gray, colour=rgb, alpha=alpha, size=size, scale=gray.shape[0] / size[1])

@@ -106,3 +106,17 @@ def test_a_displacement_moves_points_near_its_control_point():
     corner = (pts[:, 0] > 0.3) & (pts[:, 1] > 0.3) & (pts[:, 2] > 0.3)
     far = (pts[:, 1] < -0.3) & (pts[:, 2] < -0.3)
     assert moved[corner, 1].mean() > 10 * np.abs(moved[far, 1]).mean()
+
+
+def test_factored_deformation_is_the_matrix_one() -> None:
+    """``deform_factored`` (what serving runs, a sixteenth of B's memory) gives ``deform``'s mesh."""
+    rng = np.random.default_rng(3)
+    points = rng.normal(0, 1, (500, 3)) * [1.0, 0.6, 2.0]
+    P = ffd.control_points(*ffd.lattice_box(points))
+    dP = rng.normal(0, 0.05, (32, 3))
+    factors = ffd.bernstein_factors(points, P)
+    assert factors.shape == (3, 500, 4)
+    B = ffd.bernstein_matrix(points, P)
+    np.testing.assert_allclose(np.einsum("ia,ib,ic->iabc", *factors).reshape(500, 64), B, atol=1e-15)
+    np.testing.assert_allclose(ffd.deform_factored(factors, P, dP), ffd.deform(B, P, dP), atol=1e-12)
+    np.testing.assert_allclose(ffd.deform_factored(factors, P, np.zeros((32, 3))), points, atol=1e-9)
