@@ -51,15 +51,18 @@ paths:
         mean on the synthetic test set (about 1 for a render like the training images, larger is
         farther). Above 4 the answer carries a warning; it is still a mesh.
 
-        **When busy.** Each worker runs a bounded number of reconstructions at once and queues a bounded
-        number more (`IMAGE2MESH_MAX_INFLIGHT`, `IMAGE2MESH_MAX_QUEUE`); past that the answer is 503 with
-        `Retry-After` at once, and a reconstruction that runs past its time budget
-        (`IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`) stops and answers 503 too.
+        **When busy.** Each worker runs a bounded number of reconstructions at once (their networks'
+        heads in shared runs) and queues a bounded number more (`IMAGE2MESH_MAX_INFLIGHT`,
+        `IMAGE2MESH_MAX_QUEUE`); past that the answer is 503 with `Retry-After` at once, and a
+        reconstruction that runs past its time budget (`IMAGE2MESH_REQUEST_TIMEOUT_SECONDS`) stops and
+        answers 503 too.
 
         Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
         `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
         `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
-        regressor, geometry, export).
+        regressor, batching, geometry, export; with dynamic batching, novelty, classifier and regressor
+        are the runs the request shared with the requests that came at the same time, and batching its
+        wait for them).
       operationId: reconstruct
       requestBody:
         content:

@@ -59,7 +59,7 @@ def open_registry(settings: Settings, *, seed: bool | None = None,
     engine = create_registry_engine(settings.resolved_database_url)
     migrate(engine)
     config = SessionConfig(cuda=settings.onnx_cuda, intra_op_threads=settings.onnx_intra_op_threads,
-                           inter_op_threads=settings.onnx_inter_op_threads)
+                           inter_op_threads=settings.onnx_inter_op_threads, batching=settings.dynamic_batching)
     registry = ModelRegistry(sessions=session_factory(engine), store=BundleStore(settings.bundles_dir),
                              serving=PoolServing(ModelPool(), config),
                              max_unpacked_bytes=settings.max_bundle_unpacked_bytes)

@@ -30,7 +30,9 @@ variable                               meaning (default)
 ``IMAGE2MESH_ONNX_CUDA``               ask for onnxruntime's CUDA provider (false); CPU without it
 ``IMAGE2MESH_ONNX_INTRA_OP_THREADS``   threads inside one ONNX op (1: requests run in parallel)
 ``IMAGE2MESH_ONNX_INTER_OP_THREADS``   threads across ops (1)
-``IMAGE2MESH_MAX_INFLIGHT``            reconstructions running at once in one worker (2)
+``IMAGE2MESH_DYNAMIC_BATCHING``        concurrent requests of one category share one run of the
+                                       heads (true; ``service.inference.batching``)
+``IMAGE2MESH_MAX_INFLIGHT``            reconstructions running at once in one worker (8)
 ``IMAGE2MESH_MAX_QUEUE``               reconstructions waiting for a slot in one worker (64); past
                                        it, 503 with ``Retry-After`` at once
 ``IMAGE2MESH_QUEUE_TIMEOUT_SECONDS``   the longest wait for a slot before 503 (5)
@@ -101,8 +103,9 @@ class Settings(BaseSettings):
     onnx_cuda: bool = False
     onnx_intra_op_threads: int = Field(default=1, ge=0)
     onnx_inter_op_threads: int = Field(default=1, ge=0)
+    dynamic_batching: bool = True
 
-    max_inflight: int = Field(default=2, ge=1)
+    max_inflight: int = Field(default=8, ge=1)
     max_queue: int = Field(default=64, ge=0)
     queue_timeout_seconds: float = Field(default=5.0, gt=0)
     request_timeout_seconds: float = Field(default=10.0, gt=0)

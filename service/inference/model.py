@@ -19,6 +19,7 @@ from service.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, Bundl
 from service.bundle.digest import sha256_file
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
+from service.inference.batching import HeadsBatcher, timed_run
 from service.inference.novelty import raw_errors
 from service.inference.sessions import SessionConfig, create_session
 
@@ -76,6 +77,8 @@ class LoadedModel:
     dp_bounds: tuple[np.ndarray, np.ndarray]
     #: the CAE's decoder where the bundle ships one (``decoder.onnx``), for the input-novelty score
     decoder: ort.InferenceSession | None = None
+    #: concurrent requests' heads run together (``service.inference.batching``); None: each alone
+    batcher: HeadsBatcher | None = None
 
     @property
     def providers(self) -> list[str]:
@@ -98,14 +101,17 @@ class LoadedModel:
         decoder's raw error of it (``service.inference.novelty``, of the bundle's ``novelty.kind``)
         over its reference on the synthetic test set; about 1 for an image like the training
         set's, larger is farther. None without a decoder or a reference."""
+        if self.decoder is None:
+            return None
+        return self.novelty_of(images, self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0])
+
+    def novelty_of(self, images: np.ndarray, reconstruction: np.ndarray | None) -> float | None:
+        """``novelty`` from the decoder's drawing (1, 1, H, W) of the first image's latent."""
         spec = self.manifest.novelty
         reference = spec.reference_for(self.manifest.metrics)
-        if self.decoder is None or reference is None:
+        if reconstruction is None or reference is None or reconstruction.shape != images[:1].shape:
             return None
-        rec = self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0]
-        if rec.shape != images[:1].shape:
-            return None
-        return float(raw_errors(spec.kind, images[:1], rec)[0] / reference)
+        return float(raw_errors(spec.kind, images[:1], reconstruction)[0] / reference)
 
     @property
     def mirror(self) -> bool:
@@ -123,9 +129,10 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
         if bad:
             raise InvalidBundle([f"{n}: missing, or its sha256 differs from the manifest" for n in bad])
     graph = load_graph(folder / GRAPH)
+    classifier, regressor = create_session(folder / CLASSIFIER, config), create_session(folder / REGRESSOR, config)
+    decoder = create_session(folder / DECODER, config) if DECODER in manifest.files else None
+    batcher = HeadsBatcher(timed_run(decoder, classifier, regressor)) if config.batching else None
     return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
-                       graph=graph, encoder=create_session(folder / ENCODER, config),
-                       classifier=create_session(folder / CLASSIFIER, config),
-                       regressor=create_session(folder / REGRESSOR, config),
-                       dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp),
-                       decoder=create_session(folder / DECODER, config) if DECODER in manifest.files else None)
+                       graph=graph, encoder=create_session(folder / ENCODER, config), classifier=classifier,
+                       regressor=regressor, dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp), decoder=decoder,
+                       batcher=batcher)

@@ -50,6 +50,8 @@ MeshFormat = Literal["glb", "obj", "json"]
 MESH_FORMATS: tuple[MeshFormat, ...] = ("glb", "obj", "json")
 MEDIA_TYPES: dict[str, str] = {"glb": "model/gltf-binary", "obj": "model/obj", "json": "application/json"}
 STAGES = ("decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "geometry", "export")
+#: the extra stage of a request whose heads ran batched: its wait for the batch and its share out
+BATCHING_STAGE = "batching"
 #: an input whose novelty (``LoadedModel.novelty``) is above this gets a warning, unless its bundle
 #: names another threshold (``manifest.novelty.warning``)
 NOVELTY_WARNING = DEFAULT_NOVELTY_WARNING
@@ -105,6 +107,18 @@ class _Stopwatch:
         now = time.perf_counter()
         self.timings_ms[stage] = (now - self._t) * 1e3
         self._t = now
+        self._check(stage)
+
+    def split(self, parts_ms: dict[str, float], rest: str) -> None:
+        """A lap made of ``parts_ms`` (stage -> ms, measured elsewhere), the rest of it as ``rest``."""
+        now = time.perf_counter()
+        total = (now - self._t) * 1e3
+        self.timings_ms.update(parts_ms)
+        self.timings_ms[rest] = max(0.0, total - sum(parts_ms.values()))
+        self._t = now
+        self._check(rest)
+
+    def _check(self, stage: str) -> None:
         if self.deadline is not None and time.monotonic() > self.deadline:
             raise DeadlineExceeded(stage, self.budget)
 
@@ -157,12 +171,19 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("preprocess")
     latent = model.encode(x)
     watch.lap("encoder")
-    novelty = model.novelty(x, latent)
-    watch.lap("novelty")
-    logits = merge_mirrors(model.classify(latent), model.mirror)[0]
-    watch.lap("classifier")
-    kappa = merge_mirrors(model.regress(latent), model.mirror)[0]
-    watch.lap("regressor")
+    if model.batcher is not None:  # with the requests that came at the same time
+        heads = model.batcher.run(latent)
+        logits_all, kappa_all = heads.logits, heads.kappa
+        novelty = model.novelty_of(x, heads.reconstruction)
+        watch.split(heads.timings_ms, BATCHING_STAGE)
+    else:
+        novelty = model.novelty(x, latent)
+        watch.lap("novelty")
+        logits_all = model.classify(latent)
+        watch.lap("classifier")
+        kappa_all = model.regress(latent)
+        watch.lap("regressor")
+    logits, kappa = merge_mirrors(logits_all, model.mirror)[0], merge_mirrors(kappa_all, model.mirror)[0]
     prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.calibration.temperature)
     node = prediction.node
     projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)  # once, kept for the answer

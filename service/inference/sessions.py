@@ -20,6 +20,8 @@ class SessionConfig:
     cuda: bool = False
     intra_op_threads: int = 1
     inter_op_threads: int = 1
+    #: concurrent requests' heads in one run (``service.inference.batching``); per model version
+    batching: bool = False
 
 
 def providers(config: SessionConfig) -> list[str]:

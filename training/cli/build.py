@@ -68,7 +68,7 @@ def cmd_build(args: argparse.Namespace) -> int:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Add build to the ``image2mesh`` sub-commands."""
-    from training.shapes import CATEGORIES
+    from training.categories import CATEGORIES
 
     b = sub.add_parser("build", help="shapes/meshes -> graph -> data -> train -> export -> evaluate")
     b.add_argument("category", help=f"one of {', '.join(CATEGORIES)} (any name with --meshes)")

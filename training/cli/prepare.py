@@ -81,7 +81,7 @@ def cmd_data(args: argparse.Namespace) -> int:
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
     """Add shapes, graph and data to the ``image2mesh`` sub-commands."""
-    from training.shapes import CATEGORIES
+    from training.categories import CATEGORIES
 
     s = sub.add_parser("shapes", help="write the built-in procedural CAD models of a category")
     s.add_argument("--category", required=True, choices=CATEGORIES)

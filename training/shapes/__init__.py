@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-CATEGORIES: tuple[str, ...] = ("car", "bicycle", "motorbike", "aeroplane", "bus", "chair", "diningtable", "sofa")
+from training.categories import CATEGORIES  # re-exported: the one list
 
 #: the paper's graph sizes (section 4, Datasets)
 DEFAULT_COUNTS: dict[str, int] = {c: 30 for c in CATEGORIES} | {"bicycle": 21, "motorbike": 27}

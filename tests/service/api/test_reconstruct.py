@@ -24,8 +24,8 @@ def test_glb_with_the_contract_headers(client, png):
     assert r.headers["x-model-category"] == "car" and r.headers["x-model-version"] == "1"
     assert int(r.headers["x-template-index"]) in range(3) and r.headers["x-request-id"]
     stages = [part.split(";")[0] for part in r.headers["server-timing"].split(", ")]
-    assert stages == ["decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "geometry",
-                      "export", "total"]
+    assert stages == ["decode", "background", "preprocess", "encoder", "novelty", "classifier", "regressor", "batching",
+                      "geometry", "export", "total"]
     mesh = trimesh.load(io.BytesIO(r.content), file_type="glb", force="mesh")
     assert len(mesh.vertices) >= 100 and len(mesh.faces) >= 100
 
