@@ -17,6 +17,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
+import onnxruntime as ort
 
 #: one run of the heads on the rows of a batch: latents (n, 2048) and, per request, the row of its
 #: novelty image -> (logits (n, K), kappa (n, 96 + K), reconstructions (m, 1, H, W) or None,
@@ -79,7 +80,8 @@ class HeadsBatcher:
         return item.answer
 
     def _take(self) -> list[_Item]:
-        batch, rows = [], 0
+        batch: list[_Item] = []
+        rows = 0
         while self._pending and (not batch or rows + len(self._pending[0].latent) <= self.max_rows):
             rows += len(self._pending[0].latent)
             batch.append(self._pending.pop(0))
@@ -113,11 +115,11 @@ class HeadsBatcher:
             it.done.set()
 
 
-def timed_run(decoder, classifier, regressor) -> HeadsRun:  # type: ignore[no-untyped-def]
+def timed_run(decoder: ort.InferenceSession | None, classifier: ort.InferenceSession,
+              regressor: ort.InferenceSession) -> HeadsRun:
     """The ``HeadsRun`` of three onnxruntime sessions (the decoder may be None)."""
     def run(latent: np.ndarray, first_rows: list[int]) -> tuple[np.ndarray, np.ndarray, np.ndarray | None,
                                                                  dict[str, float]]:
-        ms: dict[str, float] = {}
         t0 = time.perf_counter()
         rec = None
         if decoder is not None:
