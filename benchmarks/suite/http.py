@@ -109,18 +109,21 @@ def _body(folder: Path, images: Images, **fields: str) -> Path:
 
 
 def load(images: Images, s: Settings, tmp: Path) -> dict:
-    """wrk at concurrency 1, 8 and 32 against 1 and 2 workers (GLB, background none)."""
+    """wrk at concurrency 1, 8 and 32 against 1 and 2 workers (GLB, background none); then at 32
+    without dynamic batching and with 2 reconstructions in flight (the settings before it)."""
     body = _body(tmp, images, format="glb", background="none")
-    out: dict = {"runs": []}
-    for workers in (1, 2):
-        data = tmp / f"load-{workers}" / "var"
+    out: dict = {"runs": [], "unbatched": []}
+    plans = [(w, "runs", (1, 8, 32), {}) for w in (1, 2)]
+    plans += [(w, "unbatched", (32,), {"dynamic_batching": "false", "max_inflight": "2"}) for w in (1, 2)]
+    for workers, key, conns, settings in plans:
+        data = tmp / f"load-{workers}-{key}" / "var"
         data.parent.mkdir()
-        service = Service(MODELS, data, workers=workers)
+        service = Service(MODELS, data, workers=workers, **settings)
         try:
             service.wait_ready()
             wrk(service.url, body, 4, min(2.0, s.seconds))  # warm up every worker
-            for c in (1, 8, 32):
-                out["runs"].append({"workers": workers, **wrk(service.url, body, c, s.seconds)})
+            for c in conns:
+                out[key].append({"workers": workers, **wrk(service.url, body, c, s.seconds)})
         finally:
             service.stop()
     return out

@@ -162,7 +162,13 @@ def markdown(r: dict, plots: dict[str, Path]) -> str:
               "Errors count socket errors and every answer other than 2xx.", "",
               _table(["workers", "concurrency", "requests", "req/s", "p50 ms", "p95 ms", "p99 ms", "errors"],
                      [[x["workers"], x["connections"], x["requests"], x["rps"], x["p50"], x["p95"], x["p99"],
-                       x["errors"]] for x in runs]), "", f"![load]({plots['load']})", ""]
+                       x["errors"]] for x in runs]), "", f"![load]({plots['load']})", "",
+              "Dynamic batching (`IMAGE2MESH_DYNAMIC_BATCHING`, 8 in flight) against each request's heads run "
+              "alone with 2 in flight (the settings before it), concurrency 32:", "",
+              _table(["workers", "batching", "req/s", "p50 ms", "p99 ms", "errors"],
+                     [[x["workers"], b, x["rps"], x["p50"], x["p99"], x["errors"]]
+                      for b, rr in (("on", [y for y in runs if y["connections"] == 32]),
+                                    ("off", h["load"].get("unbatched", []))) for x in rr]), ""]
     mem = h["memory"]
     mrows = [[f"{w} worker(s)", ", ".join(f"{x:.0f}" for x in mem[f"workers_{w}"]["at_start_mb"]),
               ", ".join(f"{x:.0f}" for x in mem[f"workers_{w}"]["after_mb"]), mem[f"workers_{w}"]["requests"],
