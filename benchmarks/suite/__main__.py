@@ -32,18 +32,25 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="brief runs: checks the suite, figures not for quoting")
     ap.add_argument("--only", nargs="+", choices=("inprocess", "http", "costs"),
                     help="run these sections; the others are taken from the figures folder's results.json")
+    ap.add_argument("--rewrite", action="store_true",
+                    help="measure nothing: write BENCHMARKS.md and the plots again from results.json")
     args = ap.parse_args(argv)
     s = Settings(quick=args.quick)
     raw_path = args.figures / "results.json"
-    results: dict = json.loads(raw_path.read_text()) if args.only and raw_path.is_file() else {}
-    sections = args.only or ["inprocess", "http", "costs"]
-    results["machine"] = machine()
-    results["quick"] = args.quick
-    from training.shapes import CATEGORIES
-
-    images = make_images(list(CATEGORIES))
+    keep = args.only or args.rewrite
+    if args.rewrite and not raw_path.is_file():
+        raise SystemExit(f"{raw_path}: no figures to rewrite from")
+    results: dict = json.loads(raw_path.read_text()) if keep and raw_path.is_file() else {}
+    sections = [] if args.rewrite else args.only or ["inprocess", "http", "costs"]
     t0 = time.perf_counter()
+    if sections:
+        results["machine"] = machine()
+        results["quick"] = args.quick
+    from training.categories import CATEGORIES
+
+    images = make_images(list(CATEGORIES)) if sections else None
     for section in sections:
+        assert images is not None
         t = time.perf_counter()
         print(f"{section}...", file=sys.stderr, flush=True)
         if section == "inprocess":

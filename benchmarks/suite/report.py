@@ -110,6 +110,26 @@ def targets(r: dict) -> list[list]:
     ]
 
 
+def _reading(r: dict) -> str:
+    """Where the time and the memory go, from this run's figures."""
+    st, runs = r["inprocess"]["stages"], r["http"]["load"]["runs"]
+    floor = st["request"]["glb, mirror on"]
+    lap = st["in_request"]
+    heads = lap.get("classifier", 0.0) + lap.get("regressor", 0.0)
+    c1 = next(x for x in runs if x["workers"] == 1 and x["connections"] == 1)
+    c32 = max((x for x in runs if x["connections"] == 32), key=lambda x: x["rps"])
+    cores = int(r["machine"].get("cores", "2") or 2)
+    cats = r["http"]["memory"]["categories"]
+    slope = (cats[-1]["rss_mb"] - cats[0]["rss_mb"]) / max(1, cats[-1]["categories"] - cats[0]["categories"])
+    onnx = r["inprocess"]["onnx"]
+    return (f"Reading them: a request's compute is {floor:.2f} ms in process, of which the two heads take "
+            f"{heads:.2f} ms (classifier and regressor laps); HTTP adds {c1['p50'] - floor:.2f} ms at one client. "
+            f"At 32 clients the cores are full: {cores} x 1000 / {c32['rps']:.0f} = {cores * 1000 / c32['rps']:.1f} ms "
+            f"of CPU a request, the load generator's share included. A worker's memory grows by {slope:.0f} MB a "
+            f"loaded category (the table under Memory); the heads' float32 weights are "
+            f"{4 * (onnx['classifier']['MB'] + onnx['regressor']['MB']):.0f} MB of it (their int8 files, 4x).")
+
+
 def markdown(r: dict, plots: dict[str, Path]) -> str:
     m, ip, h, c = r["machine"], r["inprocess"], r["http"], r["costs"]
     st = ip["stages"]
@@ -121,7 +141,7 @@ def markdown(r: dict, plots: dict[str, Path]) -> str:
         parts += ["**A `--quick` run: brief measurements to check the suite, not figures to quote.**", ""]
     parts += ["## Machine", "", _table(["", ""], [[k, v] for k, v in m.items()]), "",
               "## Targets", "", "Background `none`, GLB, the shipped bundles (eight categories).", "",
-              _table(["target", "wanted", "measured", ""], targets(r)), ""]
+              _table(["target", "wanted", "measured", ""], targets(r)), "", _reading(r), ""]
     parts += ["## In process: the stages of one request", "",
               f"Bundle {ip['bundle']} (int8 heads, mirror averaging), a 256 x 192 grey render on white "
               f"({st['vertices']} mesh vertices). *Alone*: the stage repeated by itself (warm caches). "
