@@ -58,8 +58,8 @@ def data_and_mirror(s: Settings) -> dict:
     """Images per second of the data writer, clean and photo-like (2 processes), on the shipped
     car graph; then the shipped car bundle evaluated on both sets' test splits with mirror
     averaging on (as shipped) and off, and the seconds each evaluation took."""
-    count = 70 if s.quick else 2100  # the test split is 3/7 of it
-    geometry = 10 if s.quick else 150
+    count = 35 if s.quick else 2100  # the test split is 3/7 of it
+    geometry = 5 if s.quick else 150
     bundle = shipped("car")
     out: dict = {"bundle": f"car/{bundle.name}", "count": count, "geometry": geometry, "rates": {}, "mirror": {}}
     with tempfile.TemporaryDirectory() as tmp:

@@ -108,20 +108,20 @@ def _body(folder: Path, images: Images, **fields: str) -> Path:
     return path
 
 
-def load(images: Images, s: Settings, tmp: Path) -> dict:
+def load(images: Images, s: Settings, tmp: Path, registry: Path) -> dict:
     """wrk at concurrency 1, 8 and 32 against 1 and 2 workers (GLB, background none); then at 32
-    without dynamic batching and with 2 reconstructions in flight (the settings before it)."""
+    without dynamic batching and with 2 reconstructions in flight (the settings before it). Every
+    server on the same filled ``registry`` (data folder)."""
     body = _body(tmp, images, format="glb", background="none")
     out: dict = {"runs": [], "unbatched": []}
     plans = [(w, "runs", (1, 8, 32), {}) for w in (1, 2)]
     plans += [(w, "unbatched", (32,), {"dynamic_batching": "false", "max_inflight": "2"}) for w in (1, 2)]
     for workers, key, conns, settings in plans:
-        data = tmp / f"load-{workers}-{key}" / "var"
-        data.parent.mkdir()
-        service = Service(MODELS, data, workers=workers, **settings)
+        service = Service(MODELS, registry, workers=workers, **settings)
         try:
             service.wait_ready()
-            wrk(service.url, body, 4, min(2.0, s.seconds))  # warm up every worker
+            if not s.quick:
+                wrk(service.url, body, 4, 2.0)  # warm up every worker
             for c in conns:
                 out[key].append({"workers": workers, **wrk(service.url, body, c, s.seconds)})
         finally:
@@ -145,17 +145,15 @@ def _mixed_request(url: str, images: Images, i: int, client: httpx.Client) -> in
     return client.post(f"{url}/reconstruct", files=files, data=fields).status_code
 
 
-def memory(images: Images, s: Settings, tmp: Path) -> dict:
-    """Start-up time (empty registry, then filled), resident memory per worker at start and after
-    a mixed load, and memory against the number of loaded categories."""
+def memory(images: Images, s: Settings, tmp: Path, data: Path) -> dict:
+    """Start-up time (an empty registry in ``data``, then filled), resident memory per worker at
+    start and after a mixed load, and memory against the number of loaded categories."""
     out: dict = {}
-    data = tmp / "memory" / "var"
-    data.parent.mkdir()
     first = Service(MODELS, data)
     out["ready_empty_registry_s"] = first.wait_ready()
     first.stop()
     starts = []
-    for _ in range(2 if s.quick else 5):
+    for _ in range(1 if s.quick else 5):
         again = Service(MODELS, data)
         starts.append(again.wait_ready())
         again.stop()
@@ -176,7 +174,7 @@ def memory(images: Images, s: Settings, tmp: Path) -> dict:
                                      "not_200": sum(code != 200 for code in codes)}
     out["categories"] = []
     all_categories = sorted(p.name for p in MODELS.iterdir() if p.is_dir())
-    for k in ((1, 8) if s.quick else (1, 2, 4, 8)):
+    for k in ((1,) if s.quick else (1, 2, 4, 8)):
         models = tmp / f"models-{k}"
         models.mkdir()
         for cat in all_categories[:k]:
@@ -198,4 +196,7 @@ def measure(images: Images, s: Settings) -> dict:
     if shutil.which("wrk") is None:
         raise RuntimeError("wrk is not installed (Debian's wrk: apt-get install wrk; make system)")
     with tempfile.TemporaryDirectory() as tmp:
-        return {"load": load(images, s, Path(tmp)), "memory": memory(images, s, Path(tmp))}
+        registry = Path(tmp) / "registry" / "var"
+        registry.parent.mkdir()
+        mem = memory(images, s, Path(tmp), registry)  # first: it measures the start on an empty registry
+        return {"load": load(images, s, Path(tmp), registry), "memory": mem}

@@ -205,7 +205,7 @@ def _png_data_url(image: np.ndarray | None) -> str | None:
     return "data:image/png;base64," + base64.b64encode(png.tobytes()).decode() if ok else None
 
 
-def result_json(result: ReconstructResult, *, stages: bool) -> dict[str, Any]:
+def result_json(result: ReconstructResult) -> dict[str, Any]:
     """The JSON form of DESIGN section 4 without its meshes (``_meshes_json`` writes them)."""
     p = result.prediction
     kappa = p.kappa.astype(np.float64) if result.kappa is None else result.kappa
@@ -254,7 +254,7 @@ def export_result(result: ReconstructResult, fmt: MeshFormat, *, stages: bool = 
         elif fmt == "obj":
             body = meshfiles.obj(result.mesh.final, faces)
         else:
-            doc = result_json(result, stages=stages)
+            doc = result_json(result)
             meshes = _meshes_json(result, stages=stages)
     if fmt == "json":
         doc["timings_ms"] = {k: round(v, 3) for k, v in result.timings_ms.items()}

@@ -60,7 +60,7 @@ def test_novelty_is_the_decoder_error_over_the_test_mean(model):
     rec = model.decoder.run(None, {"latent": z})[0]
     want = float(np.mean((rec.astype(np.float64) - x) ** 2) / model.manifest.metrics.cae_mse)
     assert result.novelty == pytest.approx(want, rel=1e-5)
-    doc = result_json(result, stages=False)
+    doc = result_json(result)
     assert doc["novelty"] == pytest.approx(want, abs=1e-4)
     assert (want > NOVELTY_WARNING) == any(w.startswith("novelty:") for w in doc["warnings"])
 

@@ -60,7 +60,7 @@ def test_a_mirror_bundle_averages_the_answers_for_the_image_and_its_mirror_image
     result = reconstruct_image(mirror, encode(gray), background="none", limits=LIMITS)
     np.testing.assert_allclose(result.prediction.logits, (la + lb) / 2, rtol=1e-5, atol=1e-6)
     np.testing.assert_allclose(result.prediction.kappa, (ka + kb) / 2, rtol=1e-5, atol=1e-7)
-    assert result_json(result, stages=False)["mirror"] is True
+    assert result_json(result)["mirror"] is True
 
 
 def test_mirror_helpers_batch_then_average():
@@ -139,8 +139,8 @@ def test_node_shrink_gains_are_applied_to_the_selected_node(bundle_cache, tmp_pa
                                limits=LIMITS)
     np.testing.assert_allclose(shrunk.prediction.kappa, base.prediction.kappa)  # the regressed kappa, reported
     np.testing.assert_allclose(shrunk.mesh.final, base.mesh.template, atol=1e-9)  # gain 0: the template itself
-    assert result_json(shrunk, stages=False)["node_gain"] == 0.0
-    assert result_json(base, stages=False)["node_gain"] == 1.0
+    assert result_json(shrunk)["node_gain"] == 0.0
+    assert result_json(base)["node_gain"] == 1.0
 
 
 def test_the_confidence_is_the_softmax_at_the_bundles_temperature():
