@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import struct
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
@@ -28,23 +29,37 @@ _ARRAY_BUFFER, _ELEMENT_ARRAY_BUFFER = 34962, 34963
 
 @dataclass(frozen=True)
 class MeshFaces:
-    """What the three files need of one faces array (f, 3), encoded once."""
+    """What the three files need of one faces array (f, 3), each encoded at its first use (a GLB
+    answer never pays for the OBJ and JSON text)."""
 
-    count: int  # faces
+    faces: np.ndarray  # (f, 3) int64
     n_vertices: int  # the vertex count the faces index (max index + 1)
-    glb_indices: bytes  # uint32 little-endian, 3f of them
-    obj_faces: str  # "f a b c" lines, 1-based
-    json_faces: str  # "[[a,b,c],...]"
 
     @classmethod
     def of(cls, faces: np.ndarray) -> MeshFaces:
         f = np.ascontiguousarray(faces, dtype=np.int64)
         if f.ndim != 2 or f.shape[1] != 3 or len(f) == 0 or f.min() < 0:
             raise ValueError(f"faces must be (f, 3) non-negative indices, got {f.shape}")
-        flat = f.ravel().tolist()
-        return cls(count=len(f), n_vertices=int(f.max()) + 1, glb_indices=f.astype("<u4").tobytes(),
-                   obj_faces=("f %d %d %d\n" * len(f)) % tuple(i + 1 for i in flat),
-                   json_faces="[" + ",".join(["[%d,%d,%d]"] * len(f)) % tuple(flat) + "]")
+        return cls(faces=f, n_vertices=int(f.max()) + 1)
+
+    @property
+    def count(self) -> int:
+        return len(self.faces)
+
+    @cached_property
+    def glb_indices(self) -> bytes:
+        """uint32 little-endian, 3f of them."""
+        return self.faces.astype("<u4").tobytes()
+
+    @cached_property
+    def obj_faces(self) -> str:
+        """``f a b c`` lines, 1-based."""
+        return ("f %d %d %d\n" * self.count) % tuple((self.faces + 1).ravel().tolist())
+
+    @cached_property
+    def json_faces(self) -> str:
+        """``[[a,b,c],...]``."""
+        return "[" + ",".join(["[%d,%d,%d]"] * self.count) % tuple(self.faces.ravel().tolist()) + "]"
 
 
 def _vertices(vertices: np.ndarray, faces: MeshFaces) -> np.ndarray:
