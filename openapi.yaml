@@ -58,7 +58,8 @@ paths:
         answers 503 too.
 
         Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
-        `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
+        `X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Encoder` (clean or photo), `X-Warnings` (the number of
+        warnings), `X-Request-Id` and
         `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
         regressor, batching, geometry, export; with dynamic batching, novelty, classifier and regressor
         are the runs the request shared with the requests that came at the same time, and batching its
@@ -96,6 +97,11 @@ paths:
                 type: number
             X-Cutout:
               description: how the object was cut out (none, white-border, grabcut, mask, alpha, ...)
+              schema:
+                type: string
+            X-Encoder:
+              description: 'which encoder saw the image: clean, or photo (the bundle''s photo path, for
+                cut-outs other than none and white-border)'
               schema:
                 type: string
             X-Warnings:
@@ -1134,6 +1140,16 @@ components:
           title: Mirror
           description: whether the answer averages the image's and its mirror image's (the bundle's inference.mirror)
           default: false
+        encoder:
+          type: string
+          enum:
+          - clean
+          - photo
+          title: Encoder
+          description: 'which encoder saw the image: clean (the bundle''s encoder.onnx, trained on renders
+            on white; for cut-outs none and white-border) or photo (its photo encoder, trained on photo-like
+            pictures; for every other cut-out, where the bundle ships one)'
+          default: clean
         background:
           type: string
           title: Background

@@ -113,8 +113,10 @@ def _bundle(root: Path | None, category: str):
     return _STATE["bundles"][key]
 
 
-def _reconstruct_all(model, images: np.ndarray) -> list[tuple[np.ndarray, np.ndarray, int]]:
-    out = model.infer(images)
+def _reconstruct_all(model, images: np.ndarray, photo: bool) -> list[tuple[np.ndarray, np.ndarray, int]]:
+    """The meshes of ``images``; ``photo``: cut out from a background (GrabCut), so served through
+    the bundle's photo path where it has one."""
+    out = model.infer(images, photo=np.full(len(images), photo))
     result = []
     for logits, kappa in zip(out["logits"], out["kappa"], strict=True):
         c = int(np.argmax(logits))
@@ -190,7 +192,7 @@ def measure(job: tuple[int, RealMesh]) -> dict:
                 continue
             scores = {}
             for split, images in (("clean", clean), ("photo", photo)):
-                recs = _reconstruct_all(model, np.stack(images))
+                recs = _reconstruct_all(model, np.stack(images), split == "photo")
                 pairs = [M.compare(vv, ff, target, rng=np.random.default_rng([13, k, j]))
                          for j, (vv, ff, _) in enumerate(recs)]
                 scores[split] = {"dist3d": float(np.mean([d for d, _ in pairs])),

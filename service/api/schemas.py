@@ -5,7 +5,7 @@ Built from the registry's records at the edge; ORM objects never leave the regis
 from __future__ import annotations
 
 from datetime import datetime
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
@@ -108,6 +108,10 @@ class ReconstructionPublic(BaseModel):
                                               "shrink.node_gains; 1: kappa as regressed, 0: the template itself)")
     mirror: bool = Field(False, description="whether the answer averages the image's and its mirror image's "
                                             "(the bundle's inference.mirror)")
+    encoder: Literal["clean", "photo"] = Field(
+        "clean", description="which encoder saw the image: clean (the bundle's encoder.onnx, trained on renders on "
+                             "white; for cut-outs none and white-border) or photo (its photo encoder, trained on "
+                             "photo-like pictures; for every other cut-out, where the bundle ships one)")
     background: str = Field(description="what background removal did: none, white-border, grabcut, ...")
     cutout: CutoutPublic
     novelty: float | None = Field(description="how far the input is from the training images: the autoencoder's "

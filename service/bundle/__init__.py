@@ -4,6 +4,7 @@ loads them; both read them through this package and nothing else."""
 from service.bundle.checks import check_bundle, check_files, check_graph, check_onnx, newest_shipped, shipped_bundles
 from service.bundle.manifest import (
     CLASSIFIER,
+    CLEAN_METHODS,
     DECODER,
     DEFAULT_NOVELTY_WARNING,
     ENCODER,
@@ -11,6 +12,7 @@ from service.bundle.manifest import (
     LABEL_PATTERN,
     LATENT,
     MANIFEST,
+    PHOTO_ENCODER,
     REGRESSOR,
     REQUIRED_FILES,
     BlendSpec,
@@ -18,13 +20,15 @@ from service.bundle.manifest import (
     CalibrationSpec,
     InferenceSpec,
     NoveltySpec,
+    PhotoPathSpec,
     PriorSpec,
     ShrinkSpec,
     is_label,
     read_manifest,
 )
 
-__all__ = ["CLASSIFIER", "DECODER", "DEFAULT_NOVELTY_WARNING", "ENCODER", "GRAPH", "LABEL_PATTERN", "LATENT",
-           "MANIFEST", "REGRESSOR", "REQUIRED_FILES", "BlendSpec", "BundleManifest", "CalibrationSpec",
-           "InferenceSpec", "NoveltySpec", "PriorSpec", "ShrinkSpec", "check_bundle", "check_files", "check_graph",
-           "check_onnx", "is_label", "newest_shipped", "read_manifest", "shipped_bundles"]
+__all__ = ["CLASSIFIER", "CLEAN_METHODS", "DECODER", "DEFAULT_NOVELTY_WARNING", "ENCODER", "GRAPH", "LABEL_PATTERN",
+           "LATENT", "MANIFEST", "PHOTO_ENCODER", "REGRESSOR", "REQUIRED_FILES", "BlendSpec",
+           "BundleManifest", "CalibrationSpec", "InferenceSpec", "NoveltySpec", "PhotoPathSpec",
+           "PriorSpec", "ShrinkSpec", "check_bundle", "check_files", "check_graph", "check_onnx",
+           "is_label", "newest_shipped", "read_manifest", "shipped_bundles"]

@@ -23,6 +23,7 @@ from service.bundle.manifest import (
     GRAPH,
     LATENT,
     MANIFEST,
+    PHOTO_ENCODER,
     REGRESSOR,
     REQUIRED_FILES,
     BundleManifest,
@@ -56,6 +57,7 @@ def onnx_signatures(n_nodes: int) -> dict[str, tuple[tuple[str, tuple[int, ...]]
         CLASSIFIER: (("latent", (LATENT,)), ("logits", (n_nodes,))),
         REGRESSOR: (("latent", (LATENT,)), ("kappa", (N_DP + n_nodes,))),
         DECODER: (("latent", (LATENT,)), ("reconstruction", (1, SIZE, SIZE))),
+        PHOTO_ENCODER: (("image", (1, SIZE, SIZE)), ("latent", (LATENT,))),
     }
 
 

@@ -21,6 +21,13 @@ MANIFEST = "manifest.json"
 ENCODER, CLASSIFIER, REGRESSOR, GRAPH = "encoder.onnx", "classifier.onnx", "regressor.onnx", "graph.npz"
 REQUIRED_FILES = (ENCODER, CLASSIFIER, REGRESSOR, GRAPH)
 DECODER = "decoder.onnx"  # optional: the CAE's decoder, for the service's input-novelty score
+#: optional: a second encoder for photos (``InferenceSpec.photo``), the same signature as ENCODER
+PHOTO_ENCODER = "photo_encoder.onnx"
+#: the cut-out methods (``service.imaging.background.Cutout.method``) of an image that was already
+#: on white, or that the client said needs no removal: such an image goes to ``encoder.onnx``, the
+#: network trained on renders on white; every other cut-out (GrabCut, a box, the client's mask, an
+#: alpha channel) is of a photo and goes to the photo encoder where the bundle has one
+CLEAN_METHODS = frozenset({"none", "white-border"})
 LATENT = 2048
 LABEL_PATTERN = r"^[A-Za-z0-9._-]{1,64}$"
 _SHA256 = r"^[0-9a-f]{64}$"
@@ -158,10 +165,23 @@ class NoveltySpec(_Open):
         return ref if ref > 0 else None
 
 
+class PhotoPathSpec(_Open):
+    """The photo path of a bundle that ships ``photo_encoder.onnx`` (``training.learn.photo_encoder``):
+    an encoder trained on photo-like pictures, as the service cuts them out, through the bundle's
+    own frozen heads. Images whose cut-out method is not one of ``CLEAN_METHODS`` go through it;
+    ``temperature`` and ``novelty`` replace the bundle's ``calibration`` and ``novelty`` for them,
+    fitted on photo-like pictures (absent: the bundle's own)."""
+
+    temperature: float = Field(default=1.0, gt=0, le=1000)
+    novelty: NoveltySpec | None = None
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
     mirror: bool = False
+    #: the photo path (``PhotoPathSpec``), present exactly when the bundle ships ``photo_encoder.onnx``
+    photo: PhotoPathSpec | None = None
 
 
 class BundleManifest(_Open):
@@ -210,6 +230,27 @@ class BundleManifest(_Open):
         if gains is not None and len(gains) != self.graph.nodes:
             raise ValueError(f"shrink.node_gains has {len(gains)} values for {self.graph.nodes} graph nodes")
         return self
+
+    @model_validator(mode="after")
+    def _photo_path(self) -> BundleManifest:
+        if (PHOTO_ENCODER in self.files) != (self.inference.photo is not None):
+            raise ValueError(f"inference.photo and {PHOTO_ENCODER} in files go together: "
+                             + ("the file is listed without the section" if PHOTO_ENCODER in self.files
+                                else "the section is there without the file"))
+        return self
+
+    def uses_photo_path(self, method: str) -> bool:
+        """Whether an image cut out by ``method`` goes through the photo encoder."""
+        return self.inference.photo is not None and method not in CLEAN_METHODS
+
+    def temperature_for(self, photo: bool) -> float:
+        """The softmax temperature of the clean or the photo path."""
+        return self.inference.photo.temperature if photo and self.inference.photo else self.calibration.temperature
+
+    def novelty_for(self, photo: bool) -> NoveltySpec:
+        """The novelty score's spec of the clean or the photo path."""
+        spec = self.inference.photo.novelty if photo and self.inference.photo else None
+        return spec or self.novelty
 
     @property
     def n_nodes(self) -> int:

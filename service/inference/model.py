@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import onnxruntime as ort
 
-from service.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, REGRESSOR, BundleManifest, read_manifest
+from service.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, PHOTO_ENCODER, REGRESSOR, BundleManifest, read_manifest
 from service.bundle.digest import sha256_file
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
@@ -79,14 +79,22 @@ class LoadedModel:
     decoder: ort.InferenceSession | None = None
     #: concurrent requests' heads run together (``service.inference.batching``); None: each alone
     batcher: HeadsBatcher | None = None
+    #: the photo path's encoder where the bundle ships one (``manifest.inference.photo``)
+    photo_encoder: ort.InferenceSession | None = None
 
     @property
     def providers(self) -> list[str]:
         return list(self.encoder.get_providers())
 
-    def encode(self, images: np.ndarray) -> np.ndarray:
-        """latent (N, 2048) float32 from network images (N, 1, 220, 220) float32."""
-        return self.encoder.run(["latent"], {"image": images})[0]
+    def encode(self, images: np.ndarray, photo: bool = False) -> np.ndarray:
+        """latent (N, 2048) float32 from network images (N, 1, 220, 220) float32, by the photo
+        encoder where ``photo`` and the bundle has one (``uses_photo_path``)."""
+        encoder = self.photo_encoder if photo and self.photo_encoder is not None else self.encoder
+        return encoder.run(["latent"], {"image": images})[0]
+
+    def uses_photo_path(self, method: str) -> bool:
+        """Whether an image cut out by ``method`` goes through the photo encoder."""
+        return self.photo_encoder is not None and self.manifest.uses_photo_path(method)
 
     def classify(self, latent: np.ndarray) -> np.ndarray:
         """logits (N, K) float32."""
@@ -96,18 +104,19 @@ class LoadedModel:
         """kappa (N, 96 + K) float32."""
         return self.regressor.run(["kappa"], {"latent": latent})[0]
 
-    def novelty(self, images: np.ndarray, latent: np.ndarray) -> float | None:
+    def novelty(self, images: np.ndarray, latent: np.ndarray, photo: bool = False) -> float | None:
         """How far the first of network images (N, 1, 220, 220) is from the training images: the
         decoder's raw error of it (``service.inference.novelty``, of the bundle's ``novelty.kind``)
         over its reference on the synthetic test set; about 1 for an image like the training
-        set's, larger is farther. None without a decoder or a reference."""
+        set's, larger is farther. None without a decoder or a reference. ``photo``: the image
+        went through the photo encoder, scored against the photo path's reference."""
         if self.decoder is None:
             return None
-        return self.novelty_of(images, self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0])
+        return self.novelty_of(images, self.decoder.run(["reconstruction"], {"latent": latent[:1]})[0], photo)
 
-    def novelty_of(self, images: np.ndarray, reconstruction: np.ndarray | None) -> float | None:
+    def novelty_of(self, images: np.ndarray, reconstruction: np.ndarray | None, photo: bool = False) -> float | None:
         """``novelty`` from the decoder's drawing (1, 1, H, W) of the first image's latent."""
-        spec = self.manifest.novelty
+        spec = self.manifest.novelty_for(photo)
         reference = spec.reference_for(self.manifest.metrics)
         if reconstruction is None or reference is None or reconstruction.shape != images[:1].shape:
             return None
@@ -132,7 +141,8 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
     classifier, regressor = create_session(folder / CLASSIFIER, config), create_session(folder / REGRESSOR, config)
     decoder = create_session(folder / DECODER, config) if DECODER in manifest.files else None
     batcher = HeadsBatcher(timed_run(decoder, classifier, regressor)) if config.batching else None
+    photo = create_session(folder / PHOTO_ENCODER, config) if PHOTO_ENCODER in manifest.files else None
     return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
                        graph=graph, encoder=create_session(folder / ENCODER, config), classifier=classifier,
                        regressor=regressor, dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp), decoder=decoder,
-                       batcher=batcher)
+                       batcher=batcher, photo_encoder=photo)

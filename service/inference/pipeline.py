@@ -77,6 +77,8 @@ class ReconstructResult:
     kappa: np.ndarray | None = None  # (96 + K,) projected onto the prior; None: the regressed one
     warnings: list[str] = field(default_factory=list)
     network_input: np.ndarray | None = None  # (220, 220) uint8: the cut-out as the encoder saw it
+    #: which encoder saw it: "clean" (encoder.onnx) or "photo" (the bundle's photo path)
+    encoder: str = "clean"
 
     @contextmanager
     def timed(self, stage: str) -> Iterator[None]:
@@ -169,22 +171,23 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     if model.mirror:
         x = with_mirrors(x)
     watch.lap("preprocess")
-    latent = model.encode(x)
+    photo_path = model.uses_photo_path(cutout.method)
+    latent = model.encode(x, photo_path)
     watch.lap("encoder")
     if model.batcher is not None:  # with the requests that came at the same time
         heads = model.batcher.run(latent)
         logits_all, kappa_all = heads.logits, heads.kappa
-        novelty = model.novelty_of(x, heads.reconstruction)
+        novelty = model.novelty_of(x, heads.reconstruction, photo_path)
         watch.split(heads.timings_ms, BATCHING_STAGE)
     else:
-        novelty = model.novelty(x, latent)
+        novelty = model.novelty(x, latent, photo_path)
         watch.lap("novelty")
         logits_all = model.classify(latent)
         watch.lap("classifier")
         kappa_all = model.regress(latent)
         watch.lap("regressor")
     logits, kappa = merge_mirrors(logits_all, model.mirror)[0], merge_mirrors(kappa_all, model.mirror)[0]
-    prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.calibration.temperature)
+    prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.temperature_for(photo_path))
     node = prediction.node
     projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)  # once, kept for the answer
     mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node))
@@ -193,8 +196,9 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     return ReconstructResult(model=model, prediction=prediction, mesh=mesh, background=cutout.method,
                              timings_ms=watch.timings_ms,
                              cutout={"method": cutout.method, "box": shown, "fraction": round(cutout.fraction, 4)},
-                             warnings=warnings(cutout, novelty, model.manifest.novelty.warning), kappa=projected,
-                             novelty=novelty, network_input=network_input)
+                             warnings=warnings(cutout, novelty, model.manifest.novelty_for(photo_path).warning),
+                             kappa=projected, novelty=novelty, network_input=network_input,
+                             encoder="photo" if photo_path else "clean")
 
 
 def _png_data_url(image: np.ndarray | None) -> str | None:
@@ -222,6 +226,7 @@ def result_json(result: ReconstructResult) -> dict[str, Any]:
         "blend_gain": result.model.manifest.blend.gain,
         "node_gain": result.model.manifest.shrink.gain(p.node),
         "mirror": result.model.mirror,
+        "encoder": result.encoder,
         "background": result.background,
         "cutout": result.cutout,
         "novelty": None if result.novelty is None else round(result.novelty, 4),

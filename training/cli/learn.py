@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -120,20 +121,36 @@ def cmd_recalibrate(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_distill(args: argparse.Namespace) -> int:
+def _new_encoder_version(args: argparse.Namespace, command: str, make: Callable[..., Path], config: Any) -> int:
+    """Run ``make(bundle, data, out, version, config, evaluate=...)`` (distill, photo-path) with the
+    evaluation options of ``args``, and print the new version's metrics on every split."""
     from training.evaluation.evaluate import EvalSettings
-    from training.learn.distill import DistillConfig, distill_bundle, evaluate_metrics
+    from training.learn.distill import evaluate_metrics
 
-    config = DistillConfig(epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror,
-                           seed=args.seed, threads=args.threads, clean_weight=args.clean_weight)
     settings = EvalSettings(geometry_limit=args.geometry_limit or None, workers=args.workers or os.cpu_count() or 1)
-    out = distill_bundle(args.bundle, args.data, args.out, args.version, config,
-                         evaluate=lambda b, d: evaluate_metrics(b, d, settings))
+    out = make(args.bundle, args.data, args.out, args.version, config,
+               evaluate=lambda b, d: evaluate_metrics(b, d, settings))
     m = json.loads((out / "manifest.json").read_text())["metrics"]
-    print(f"distill: {summary_metrics(m)}")
+    print(f"{command}: {summary_metrics(m)}")
     for name, split in m.get("splits", {}).items():
-        print(f"distill: {name} split: {summary_metrics(split)}")
+        print(f"{command}: {name} split: {summary_metrics(split)}")
     return 0
+
+
+def cmd_distill(args: argparse.Namespace) -> int:
+    from training.learn.distill import DistillConfig, distill_bundle
+
+    return _new_encoder_version(args, "distill", distill_bundle, DistillConfig(
+        epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror, seed=args.seed,
+        threads=args.threads, clean_weight=args.clean_weight))
+
+
+def cmd_photo_path(args: argparse.Namespace) -> int:
+    from training.learn.photo_path import PhotoPathConfig, photo_bundle
+
+    return _new_encoder_version(args, "photo-path", photo_bundle, PhotoPathConfig(
+        epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror, seed=args.seed,
+        threads=args.threads, regressor_weight=args.regressor_weight))
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -201,3 +218,23 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
     d.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
     d.set_defaults(func=cmd_distill)
+
+    ph = sub.add_parser("photo-path", help="a new version of a bundle with a photo encoder, trained on photo-like "
+                                           "pictures through its frozen heads, for the photos the service cuts out")
+    ph.add_argument("bundle", type=Path, help="the bundle to add the photo path to (its files are kept)")
+    ph.add_argument("--data", type=Path, required=True,
+                    help="a data set of photo-like samples of the bundle's graph (image2mesh data --photo F), "
+                         "ideally with --eval-count splits and a seed the bundle was not trained on")
+    ph.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    ph.add_argument("--version", required=True, help="the new version's label")
+    ph.add_argument("--epochs", type=int, default=8)
+    ph.add_argument("--batch-size", type=int, default=64)
+    ph.add_argument("--lr", type=float, default=3e-4)
+    ph.add_argument("--regressor-weight", type=float, default=None,
+                    help="the regressor loss's weight against the classifier's (default: the bundle's joint stage's)")
+    ph.add_argument("--no-mirror", action="store_true", help="no mirror images in training")
+    ph.add_argument("--seed", type=int, default=0)
+    ph.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
+    ph.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
+    ph.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
+    ph.set_defaults(func=cmd_photo_path)

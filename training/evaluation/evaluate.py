@@ -94,7 +94,7 @@ class OnnxBundle:
             options.intra_op_num_threads = threads
         self.sessions = {name: ort.InferenceSession(str(self.folder / f"{name}.onnx"), options,
                                                     providers=["CPUExecutionProvider"])
-                         for name in ("encoder", "classifier", "regressor", "decoder")
+                         for name in ("encoder", "classifier", "regressor", "decoder", "photo_encoder")
                          if (self.folder / f"{name}.onnx").is_file()}
         for name in ("encoder", "classifier", "regressor"):
             if name not in self.sessions:
@@ -124,22 +124,35 @@ class OnnxBundle:
         """The node shrink gain of node ``node``."""
         return float(self.node_gains[int(node)])
 
-    def infer(self, images: np.ndarray, batch_size: int = 64) -> dict[str, np.ndarray]:
+    @property
+    def has_photo_path(self) -> bool:
+        """Whether the bundle ships a photo encoder (``manifest.inference.photo``)."""
+        return "photo_encoder" in self.sessions
+
+    def infer(self, images: np.ndarray, batch_size: int = 64, photo: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """logits (N, K), kappa (N, 96 + K) and, with a decoder, cae_se (N,) (per-image MSE) and
-        silhouette_error (N,) (``service.inference.novelty``) of uint8 images (N, 220, 220)."""
+        silhouette_error (N,) (``service.inference.novelty``) of uint8 images (N, 220, 220).
+
+        photo : (N,) bool, the images the service would send through the photo encoder (those cut
+        out from a background, ``service.bundle.CLEAN_METHODS``); they go through it where the
+        bundle has one, as served."""
+        photo = np.zeros(len(images), bool) if photo is None or not self.has_photo_path else np.asarray(photo, bool)
         out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": [], "silhouette_error": []}
-        for start in range(0, len(images), batch_size):
-            x = to_network_input(images[start:start + batch_size])
-            z = self.sessions["encoder"].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
-            out["logits"].append(merge_mirrors(self.sessions["classifier"].run(["logits"], {"latent": z})[0],
-                                               self.mirror))
-            out["kappa"].append(merge_mirrors(self.sessions["regressor"].run(["kappa"], {"latent": z})[0],
-                                              self.mirror))
-            if "decoder" in self.sessions:  # the CAE's own error, of the image itself
-                rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z[:len(x)]})[0]
-                out["cae_se"].append(raw_errors("pixels", x, rec))
-                out["silhouette_error"].append(raw_errors("silhouette", x, rec))
-        return {k: np.concatenate(v) for k, v in out.items() if v}
+        groups = [(np.flatnonzero(~photo), "encoder"), (np.flatnonzero(photo), "photo_encoder")]
+        for group, name in groups:
+            for start in range(0, len(group), batch_size):
+                x = to_network_input(images[group[start:start + batch_size]])
+                z = self.sessions[name].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
+                out["logits"].append(merge_mirrors(self.sessions["classifier"].run(["logits"], {"latent": z})[0],
+                                                   self.mirror))
+                out["kappa"].append(merge_mirrors(self.sessions["regressor"].run(["kappa"], {"latent": z})[0],
+                                                  self.mirror))
+                if "decoder" in self.sessions:  # the CAE's own error, of the image itself
+                    rec = self.sessions["decoder"].run(["reconstruction"], {"latent": z[:len(x)]})[0]
+                    out["cae_se"].append(raw_errors("pixels", x, rec))
+                    out["silhouette_error"].append(raw_errors("silhouette", x, rec))
+        back = np.argsort(np.concatenate([g for g, _ in groups]), kind="stable")  # to the images' order
+        return {k: np.concatenate(v)[back] for k, v in out.items() if v}
 
 
 @dataclass
@@ -292,7 +305,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     test = dataset.test()
     if len(test) == 0:
         raise EvaluationError(f"{data_dir}: the {split or 'test'} split is empty")
-    out = model.infer(test.images, settings.batch_size)
+    out = model.infer(test.images, settings.batch_size, photo=test.background != 0)
     predicted = out["logits"].argmax(axis=1).astype(np.int64)
     kappa_pred = out["kappa"].astype(np.float64)
     n = len(test)

@@ -94,7 +94,7 @@ def plot_figure(evaluation: Evaluation, path: Path, rows: int = 6) -> Path | Non
         return None
     graph, gt_graph = load_graph(evaluation.bundle / "graph.npz"), load_graph(evaluation.gt_graph)
     model = OnnxBundle(evaluation.bundle)
-    kappa = model.infer(test.images[order])["kappa"]
+    kappa = model.infer(test.images[order], photo=test.background[order] != 0)["kappa"]
     fig, axes = plt.subplots(len(order), 5, figsize=(10, 2.1 * len(order)), squeeze=False)
     for r, (j, bad) in enumerate(zip(order, failed, strict=True)):
         c = int(s["predicted"][j])

@@ -59,7 +59,8 @@ reconstruction that runs past its time budget (`IMAGE2MESH_REQUEST_TIMEOUT_SECON
 answers 503 too.
 
 Headers: `X-Model-Category`, `X-Model-Version`, `X-Template-Index`, `X-Template-Confidence`,
-`X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Warnings` (the number of warnings), `X-Request-Id` and
+`X-Input-Novelty`, `X-Cutout` (the cut-out's method), `X-Encoder` (clean or photo), `X-Warnings` (the number of
+warnings), `X-Request-Id` and
 `Server-Timing` (per stage: decode, background, preprocess, encoder, novelty, classifier,
 regressor, batching, geometry, export; with dynamic batching, novelty, classifier and regressor
 are the runs the request shared with the requests that came at the same time, and batching its
@@ -77,6 +78,8 @@ RESPONSE_HEADERS = {
                         "schema": {"type": "number"}},
     "X-Cutout": {"description": "how the object was cut out (none, white-border, grabcut, mask, alpha, ...)",
                  "schema": {"type": "string"}},
+    "X-Encoder": {"description": "which encoder saw the image: clean, or photo (the bundle's photo path, for "
+                             "cut-outs other than none and white-border)", "schema": {"type": "string"}},
     "X-Warnings": {"description": "how many warnings the JSON answer's `warnings` holds",
                    "schema": {"type": "integer"}},
     "X-Request-Id": {"description": "the request's id (also in the logs)", "schema": {"type": "string"}},
@@ -155,6 +158,7 @@ def reconstruct(
         "X-Template-Index": str(result.prediction.node),
         "X-Template-Confidence": f"{result.prediction.confidence:.4f}",
         "X-Cutout": result.background,
+        "X-Encoder": result.encoder,
         **({"X-Input-Novelty": f"{result.novelty:.4f}"} if result.novelty is not None else {}),
         "X-Warnings": str(len(result.warnings)),
         "Server-Timing": server_timing(result.timings_ms),

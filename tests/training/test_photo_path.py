@@ -1,0 +1,163 @@
+"""``training.learn.photo_path``: a photo encoder trained through the bundle's frozen heads; the
+new version keeps every other file, routes by the cut-out method in the service and in the
+evaluation, and its clean path answers exactly as the bundle it came from."""
+import io
+import json
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+import learning_support as S  # noqa: E402
+
+from training.learn import photo_path  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def with_photo_path(tmp_path_factory):
+    from training.evaluation.evaluate import EvalSettings
+    from training.learn.distill import evaluate_metrics
+
+    seen = []
+
+    def evaluate(b, d):
+        seen.append(d)
+        return evaluate_metrics(b, d, EvalSettings(n_points=2000, geometry_limit=3, workers=1))
+
+    out = photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path_factory.mktemp("models"),
+                                  "0.0.2-photo", photo_path.PhotoPathConfig(epochs=6, batch_size=8, lr=1e-3, threads=1),
+                                  evaluate=evaluate, say=lambda _: None)
+    assert seen == [S.tiny_photo_data()]
+    return out
+
+
+def _onnx_heads(folder: Path, latent: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    import onnxruntime as ort
+
+    run = {n: ort.InferenceSession(str(folder / f"{n}.onnx"), providers=["CPUExecutionProvider"])
+           for n in ("classifier", "regressor")}
+    return (run["classifier"].run(["logits"], {"latent": latent})[0],
+            run["regressor"].run(["kappa"], {"latent": latent})[0])
+
+
+@pytest.mark.parametrize("quantized", [False, True])
+def test_the_torch_heads_answer_as_the_onnx_files_do(tmp_path, quantized):
+    import torch
+
+    from training.learn.export import quantize_heads
+
+    folder = tmp_path / "b"
+    shutil.copytree(S.tiny_bundle(), folder)
+    if quantized:
+        quantize_heads(folder)
+    latent = np.random.default_rng(1).gamma(2.0, 5.0, (4, 2048)).astype(np.float32)
+    classifier, regressor = photo_path.heads_from(folder)
+    with torch.no_grad():
+        logits, kappa = classifier(torch.from_numpy(latent)).numpy(), regressor(torch.from_numpy(latent)).numpy()
+    want_logits, want_kappa = _onnx_heads(folder, latent)
+    assert np.allclose(logits, want_logits, atol=1e-3, rtol=1e-4)
+    assert np.allclose(kappa, want_kappa, atol=1e-3, rtol=1e-4)
+    assert not any(p.requires_grad for p in [*classifier.parameters(), *regressor.parameters()])
+
+
+def test_the_new_version_keeps_every_file_and_records_the_photo_path(with_photo_path):
+    out, base = with_photo_path, S.tiny_bundle()
+    manifest = json.loads((out / "manifest.json").read_text())
+    before = json.loads((base / "manifest.json").read_text())
+    assert manifest["version"] == "0.0.2-photo" and manifest["category"] == S.CATEGORY
+    for name, sha in before["files"].items():
+        assert manifest["files"][name] == sha and (out / name).read_bytes() == (base / name).read_bytes()
+    assert "photo_encoder.onnx" in manifest["files"] and (out / "photo_encoder.onnx").is_file()
+    photo = manifest["inference"]["photo"]
+    assert 0 < photo["temperature"] <= 1000 and photo["fitted_on"]["samples"] > 0
+    assert photo["novelty"]["kind"] == "silhouette" and photo["novelty"]["reference"] > 0
+    record = manifest["training"]["photo_path"]
+    assert record["from_version"] == before["version"] and record["train_size"] > 0
+    log = record["log"]
+    assert log[0]["epoch"] == 0 and len(log) == 7
+    assert min(e["held_out_loss"] for e in log[1:]) < log[0]["held_out_loss"]  # it learns
+    assert manifest["metrics"]["n_geometry"] == 3
+
+
+def test_only_pictures_cut_out_from_a_background_take_the_photo_path(with_photo_path):
+    from training.data.dataset import load_dataset
+    from training.evaluation.evaluate import OnnxBundle
+
+    test = load_dataset(S.tiny_photo_data()).test()
+    new, old = OnnxBundle(with_photo_path), OnnxBundle(S.tiny_bundle())
+    photo = test.background != 0
+    assert photo.any() and (~photo).any()
+    routed = new.infer(test.images, batch_size=3, photo=photo)
+    clean_only, as_before = new.infer(test.images), old.infer(test.images)
+    # the clean pictures: exactly the old bundle's answers; the photo-like ones: the photo encoder's
+    assert np.array_equal(routed["logits"][~photo], as_before["logits"][~photo])
+    assert np.array_equal(clean_only["kappa"], as_before["kappa"])
+    alone = new.infer(test.images[photo], photo=np.ones(int(photo.sum()), bool))
+    assert np.allclose(routed["logits"][photo], alone["logits"], atol=1e-5)
+    assert not np.allclose(routed["logits"][photo], as_before["logits"][photo], atol=1e-3)
+    assert np.array_equal(old.infer(test.images, photo=photo)["logits"], as_before["logits"])  # no photo path
+
+
+def _png(image: np.ndarray) -> bytes:
+    from PIL import Image
+
+    buf = io.BytesIO()
+    Image.fromarray(image).save(buf, format="PNG")
+    return buf.getvalue()
+
+
+def test_the_service_routes_by_the_cut_out_method(with_photo_path):
+    from service.inference.model import load_model
+    from service.inference.pipeline import ImageLimits, reconstruct_image
+    from service.inference.sessions import SessionConfig
+    from training.data.dataset import load_dataset
+
+    config = SessionConfig(intra_op_threads=1, batching=False)
+    new, old = load_model(with_photo_path, config), load_model(S.tiny_bundle(), config)
+    assert new.photo_encoder is not None and old.photo_encoder is None
+    test = load_dataset(S.tiny_photo_data()).test()
+    clean = _png(test.images[int(np.flatnonzero(test.background == 0)[0])])
+    limits = ImageLimits(max_bytes=1 << 24, max_pixels=1 << 24)
+    a, b = (reconstruct_image(m, clean, background="auto", limits=limits) for m in (new, old))
+    assert a.background == "white-border" and a.encoder == b.encoder == "clean"
+    assert np.array_equal(a.prediction.logits, b.prediction.logits)
+    assert a.prediction.confidence == b.prediction.confidence
+    rng = np.random.default_rng(3)
+    photo = np.clip(test.images[0].astype(int) * 0 + rng.integers(0, 120, (220, 220)), 0, 255).astype(np.uint8)
+    photo[60:160, 50:170] = 230  # a bright object on dark clutter: GrabCut, so the photo encoder
+    c, d = (reconstruct_image(m, _png(photo), background="auto", limits=limits) for m in (new, old))
+    assert c.background != "white-border" and c.encoder == "photo" and d.encoder == "clean"
+    assert c.prediction.temperature == json.loads((with_photo_path / "manifest.json").read_text())[
+        "inference"]["photo"]["temperature"]
+    assert not np.allclose(c.prediction.logits, d.prediction.logits, atol=1e-4)
+    none = reconstruct_image(new, _png(photo), background="none", limits=limits)
+    assert none.encoder == "clean"
+
+
+@pytest.mark.parametrize("drop", ["file", "section"])
+def test_the_photo_encoder_and_its_section_go_together(with_photo_path, tmp_path, drop):
+    from service.bundle import read_manifest
+    from service.errors import InvalidBundle
+
+    folder = tmp_path / "b"
+    shutil.copytree(with_photo_path, folder)
+    manifest = json.loads((folder / "manifest.json").read_text())
+    if drop == "file":
+        del manifest["files"]["photo_encoder.onnx"]
+    else:
+        del manifest["inference"]["photo"]
+    (folder / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(InvalidBundle, match="inference.photo and photo_encoder.onnx"):
+        read_manifest(folder)
+
+
+def test_a_bundle_that_has_a_photo_path_or_a_set_without_photos_is_refused(with_photo_path, tmp_path):
+    with pytest.raises(ValueError, match="has a photo path already"):
+        photo_path.photo_bundle(with_photo_path, S.tiny_photo_data(), tmp_path, "x",
+                                photo_path.PhotoPathConfig(epochs=1))
+    with pytest.raises(ValueError, match="no photo-like pictures"):
+        photo_path.photo_bundle(S.tiny_bundle(), S.tiny_data(), tmp_path, "y", photo_path.PhotoPathConfig(epochs=1))
+    assert not any((tmp_path / S.CATEGORY).iterdir())  # nothing left behind
