@@ -174,6 +174,9 @@ class PhotoPathSpec(_Open):
 
     temperature: float = Field(default=1.0, gt=0, le=1000)
     novelty: NoveltySpec | None = None
+    #: what the photo encoder reads: the cut-out in grey (as ``encoder.onnx`` does), or its
+    #: ``silhouette`` alone (``service.imaging.preprocess.silhouette``)
+    input: Literal["grey", "silhouette"] = "grey"
 
 
 class InferenceSpec(_Open):
@@ -246,6 +249,10 @@ class BundleManifest(_Open):
     def temperature_for(self, photo: bool) -> float:
         """The softmax temperature of the clean or the photo path."""
         return self.inference.photo.temperature if photo and self.inference.photo else self.calibration.temperature
+
+    def photo_input(self, photo: bool) -> str:
+        """What the encoder of the clean or the photo path reads: grey or silhouette."""
+        return self.inference.photo.input if photo and self.inference.photo else "grey"
 
     def novelty_for(self, photo: bool) -> NoveltySpec:
         """The novelty score's spec of the clean or the photo path."""

@@ -9,6 +9,9 @@
    ``MARGIN`` of it on each side, padded with white where it leaves the image;
 4. resized to 220 x 220 (area interpolation when shrinking, bilinear when enlarging).
 
+``silhouette``: the object of such an image as one flat grey on white, for a network that reads
+the outline alone (a bundle's photo path with ``inference.photo.input`` ``silhouette``).
+
 ``to_network_input``: uint8 (N, 220, 220) -> float32 (N, 1, 220, 220) in [-1, 1]
 (``x / 127.5 - 1``), the range of the autoencoder's Tanh output.
 
@@ -23,6 +26,8 @@ import numpy as np
 SIZE = 220
 MARGIN = 0.08
 WHITE_LEVEL = 250
+#: the grey of the object in ``silhouette``: that of a mid-grey render
+SILHOUETTE_GREY = 128
 
 
 def object_mask(gray: np.ndarray) -> np.ndarray:
@@ -64,6 +69,13 @@ def preprocess(gray: np.ndarray, mask: np.ndarray | None = None, size: int = SIZ
         canvas[y0 - top:y1 - top, x0 - left:x1 - left] = clean[y0:y1, x0:x1]
     interp = cv2.INTER_AREA if side > size else cv2.INTER_LINEAR
     return cv2.resize(canvas, (size, size), interpolation=interp)
+
+
+def silhouette(images: np.ndarray) -> np.ndarray:
+    """uint8 images of the same shape: ``SILHOUETTE_GREY`` where a network image (``preprocess``'s
+    output) is darker than ``WHITE_LEVEL``, white elsewhere."""
+    x = np.asarray(images)
+    return np.where(x < WHITE_LEVEL, np.uint8(SILHOUETTE_GREY), np.uint8(255)).astype(np.uint8)
 
 
 def to_network_input(images: np.ndarray) -> np.ndarray:

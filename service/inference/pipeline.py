@@ -43,7 +43,7 @@ from service.imaging.background import (
 )
 from service.imaging.decode import WORK_SIDE, Photo, decode_photo
 from service.imaging.hints import decode_mask, work_box
-from service.imaging.preprocess import preprocess, to_network_input
+from service.imaging.preprocess import preprocess, silhouette, to_network_input
 from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
 
 MeshFormat = Literal["glb", "obj", "json"]
@@ -167,11 +167,13 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     cutout = cut_out(photo, background, params, box=wbox, mask=object_mask)
     watch.lap("background")
     network_input = preprocess(cutout.image, cutout.mask)
+    photo_path = model.uses_photo_path(cutout.method)
+    if model.manifest.photo_input(photo_path) == "silhouette":
+        network_input = silhouette(network_input)
     x = to_network_input(network_input)
     if model.mirror:
         x = with_mirrors(x)
     watch.lap("preprocess")
-    photo_path = model.uses_photo_path(cutout.method)
     latent = model.encode(x, photo_path)
     watch.lap("encoder")
     if model.batcher is not None:  # with the requests that came at the same time

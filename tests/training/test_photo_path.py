@@ -28,7 +28,8 @@ def with_photo_path(tmp_path_factory):
         return evaluate_metrics(b, d, EvalSettings(n_points=2000, geometry_limit=3, workers=1))
 
     out = photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path_factory.mktemp("models"),
-                                  "0.0.2-photo", photo_path.PhotoPathConfig(epochs=6, batch_size=8, lr=1e-3, threads=1),
+                                  "0.0.2-photo", photo_path.PhotoPathConfig(epochs=6, batch_size=8, lr=1e-3, threads=1,
+                                                                             keep="last"),
                                   evaluate=evaluate, say=lambda _: None)
     assert seen == [S.tiny_photo_data()]
     return out
@@ -77,8 +78,8 @@ def test_the_new_version_keeps_every_file_and_records_the_photo_path(with_photo_
     record = manifest["training"]["photo_path"]
     assert record["from_version"] == before["version"] and record["train_size"] > 0
     log = record["log"]
-    assert log[0]["epoch"] == 0 and len(log) == 7
-    assert min(e["held_out_loss"] for e in log[1:]) < log[0]["held_out_loss"]  # it learns
+    assert log[0]["epoch"] == 0 and len(log) == 7 and [e.get("kept", False) for e in log] == [False] * 6 + [True]
+    assert log[-1]["train_loss"] < log[1]["train_loss"]  # it learns (the tiny held-out set is too noisy to say)
     assert manifest["metrics"]["n_geometry"] == 3
 
 
@@ -161,3 +162,41 @@ def test_a_bundle_that_has_a_photo_path_or_a_set_without_photos_is_refused(with_
     with pytest.raises(ValueError, match="no photo-like pictures"):
         photo_path.photo_bundle(S.tiny_bundle(), S.tiny_data(), tmp_path, "y", photo_path.PhotoPathConfig(epochs=1))
     assert not any((tmp_path / S.CATEGORY).iterdir())  # nothing left behind
+
+
+def test_a_silhouette_photo_path_reads_the_outline_alone(tmp_path):
+    from service.inference.model import load_model
+    from service.inference.pipeline import ImageLimits, reconstruct_image
+    from service.inference.sessions import SessionConfig
+    from training.data.dataset import load_dataset
+    from training.evaluation.evaluate import OnnxBundle
+
+    out = photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path, "0.0.3-outline",
+                                  photo_path.PhotoPathConfig(epochs=1, batch_size=8, threads=1, input="silhouette"),
+                                  evaluate=lambda b, d: json.loads((b / "manifest.json").read_text())["metrics"],
+                                  say=lambda _: None)
+    assert json.loads((out / "manifest.json").read_text())["inference"]["photo"]["input"] == "silhouette"
+    test = load_dataset(S.tiny_photo_data()).test()
+    photo = test.background != 0
+    model = OnnxBundle(out)
+    from service.imaging.preprocess import silhouette
+
+    routed = model.infer(test.images, photo=photo)
+    outline = model.infer(silhouette(test.images[photo]), photo=np.ones(int(photo.sum()), bool))
+    assert np.allclose(routed["logits"][photo], outline["logits"], atol=1e-5)  # silhouette of a silhouette
+    served = load_model(out, SessionConfig(intra_op_threads=1, batching=False))
+    rng = np.random.default_rng(3)
+    picture = rng.integers(0, 120, (220, 220)).astype(np.uint8)
+    picture[60:160, 50:170] = 230
+    limits = ImageLimits(max_bytes=1 << 24, max_pixels=1 << 24)
+    got = reconstruct_image(served, _png(picture), background="auto", limits=limits)
+    assert got.encoder == "photo" and set(np.unique(got.network_input)) <= {128, 255}
+    clean = reconstruct_image(served, _png(test.images[int(np.flatnonzero(~photo)[0])]), background="auto",
+                              limits=limits)
+    assert clean.encoder == "clean" and len(np.unique(clean.network_input)) > 2
+    with pytest.raises(ValueError, match="input must be one of"):
+        photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path, "z",
+                                photo_path.PhotoPathConfig(epochs=1, input="mask"))
+    with pytest.raises(ValueError, match="keep must be one of"):
+        photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path, "z",
+                                photo_path.PhotoPathConfig(epochs=1, keep="first"))

@@ -150,7 +150,7 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
 
     return _new_encoder_version(args, "photo-path", photo_bundle, PhotoPathConfig(
         epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror, seed=args.seed,
-        threads=args.threads, regressor_weight=args.regressor_weight))
+        threads=args.threads, regressor_weight=args.regressor_weight, input=args.input, keep=args.keep))
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -232,6 +232,10 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ph.add_argument("--lr", type=float, default=3e-4)
     ph.add_argument("--regressor-weight", type=float, default=None,
                     help="the regressor loss's weight against the classifier's (default: the bundle's joint stage's)")
+    ph.add_argument("--input", choices=("grey", "silhouette"), default="grey",
+                    help="what the photo encoder reads: the cut-out in grey (default) or its silhouette alone")
+    ph.add_argument("--keep", choices=("best", "last"), default="best",
+                    help="keep the epoch of lowest held-out loss (default; before training included) or the last")
     ph.add_argument("--no-mirror", action="store_true", help="no mirror images in training")
     ph.add_argument("--seed", type=int, default=0)
     ph.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")

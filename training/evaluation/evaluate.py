@@ -45,7 +45,7 @@ from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
-from service.imaging.preprocess import to_network_input
+from service.imaging.preprocess import silhouette, to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
 from service.inference.novelty import raw_errors
 from training.data.dataset import Dataset, eval_splits, load_dataset
@@ -117,6 +117,8 @@ class OnnxBundle:
         self.node_gains = np.array([shrink.gain(c) for c in range(K)])
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
         self.mirror = inference.mirror
+        #: what the photo encoder reads (``manifest.inference.photo.input``)
+        self.photo_input = inference.photo.input if inference.photo else "grey"
         #: the dP bounds kappa is projected onto (``service.geometry.blend.project_kappa``), as served
         self.dp_bounds = prior.dp_bounds(self.graph.pairwise_dp)
 
@@ -140,8 +142,10 @@ class OnnxBundle:
         out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": [], "silhouette_error": []}
         groups = [(np.flatnonzero(~photo), "encoder"), (np.flatnonzero(photo), "photo_encoder")]
         for group, name in groups:
+            outline = name == "photo_encoder" and self.photo_input == "silhouette"
             for start in range(0, len(group), batch_size):
-                x = to_network_input(images[group[start:start + batch_size]])
+                batch = images[group[start:start + batch_size]]
+                x = to_network_input(silhouette(batch) if outline else batch)
                 z = self.sessions[name].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
                 out["logits"].append(merge_mirrors(self.sessions["classifier"].run(["logits"], {"latent": z})[0],
                                                    self.mirror))

@@ -26,7 +26,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +36,7 @@ from torch import nn
 
 from service.bundle import DEFAULT_NOVELTY_WARNING, PHOTO_ENCODER
 from service.bundle.digest import sha256_file
-from service.imaging.preprocess import to_network_input
+from service.imaging.preprocess import silhouette, to_network_input
 from training.data.dataset import Dataset, load_dataset
 from training.data.write import eval_ids, settings_from_manifest
 from training.files import new_version, portable_path
@@ -58,6 +58,15 @@ class PhotoPathConfig:
     mirror: bool = True
     seed: int = 0
     threads: int | None = None
+    #: what the photo encoder reads: "grey" (the cut-out) or "silhouette" (its outline alone)
+    input: str = "grey"
+    #: the weights kept: those of the epoch of lowest held-out loss ("best", epoch 0 included) or
+    #: the last epoch's ("last")
+    keep: str = "best"
+
+
+INPUTS = ("grey", "silhouette")
+KEEP = ("best", "last")
 
 
 def onnx_weights(path: Path) -> dict[str, torch.Tensor]:
@@ -139,8 +148,9 @@ def _validate(student: nn.Module, heads: _Heads, images: np.ndarray, node: np.nd
 def train_photo_encoder(student: nn.Module, heads: _Heads, train: Dataset, held_out: Dataset,
                         config: PhotoPathConfig, say: Callable[[str], None] = print) -> list[dict[str, float]]:
     """Fit ``student`` on ``train``'s pictures through the frozen ``heads`` (module docstring);
-    leaves it with the weights of the epoch of lowest loss on ``held_out``. One log entry an
-    epoch (epoch 0: before training)."""
+    leaves it with the weights of the epoch of lowest loss on ``held_out`` (``config.keep``
+    "best") or of the last. One log entry an epoch (epoch 0: before training); the kept one has
+    ``"kept": True``."""
     if config.threads:
         torch.set_num_threads(config.threads)
     torch.manual_seed(config.seed)
@@ -150,7 +160,7 @@ def train_photo_encoder(student: nn.Module, heads: _Heads, train: Dataset, held_
     h_node, h_kappa = held_out.index.astype(np.int64), held_out.kappa.astype(np.float32)
     first = _validate(student, heads, held_out.images, h_node, h_kappa)
     log: list[dict[str, float]] = [{"epoch": 0, **{f"held_out_{k}": v for k, v in first.items()}}]
-    best, best_state = first["loss"], {k: v.clone() for k, v in student.state_dict().items()}
+    best, best_state, kept = first["loss"], {k: v.clone() for k, v in student.state_dict().items()}, 0
     say(f"photo path: before training, held-out accuracy {100 * first['accuracy']:.1f} %, loss {first['loss']:.4f}")
     for epoch in range(1, config.epochs + 1):
         student.train()
@@ -175,8 +185,12 @@ def train_photo_encoder(student: nn.Module, heads: _Heads, train: Dataset, held_
         say(f"photo path: epoch {epoch}/{config.epochs}: train loss {entry['train_loss']:.4f}, held-out accuracy "
             f"{100 * held['accuracy']:.1f} %, loss {held['loss']:.4f} ({entry['seconds']:.0f} s)")
         if held["loss"] < best:
-            best, best_state = held["loss"], {k: v.clone() for k, v in student.state_dict().items()}
-    student.load_state_dict(best_state)
+            best, best_state, kept = held["loss"], {k: v.clone() for k, v in student.state_dict().items()}, epoch
+    if config.keep == "best":
+        student.load_state_dict(best_state)
+    else:
+        kept = config.epochs
+    log[kept]["kept"] = True
     return log
 
 
@@ -192,7 +206,7 @@ def held_out_split(dataset: Dataset) -> Dataset:
 def photo_calibration(staging: Path, held_out: Dataset) -> dict[str, Any]:
     """``inference.photo`` of the staged bundle: the softmax temperature fitted on the held-out
     photo-like pictures (NLL and ECE before and after), and the novelty reference (silhouette
-    kind), both through the exported files as served."""
+    kind), both through the exported files as served (``OnnxBundle`` applies the photo input)."""
     from training.evaluation.evaluate import OnnxBundle
     from training.learn.calibration import expected_calibration_error, fit_temperature, nll, softmax
 
@@ -226,6 +240,10 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
     from training.learn.export import export_onnx
 
     config = config or PhotoPathConfig()
+    if config.input not in INPUTS:
+        raise ValueError(f"input must be one of {', '.join(INPUTS)}, got {config.input!r}")
+    if config.keep not in KEEP:
+        raise ValueError(f"keep must be one of {', '.join(KEEP)}, got {config.keep!r}")
     bundle = Path(bundle)
     t_start = time.perf_counter()
     with new_version(bundle, out_root, version) as (staging, manifest):
@@ -247,7 +265,9 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
                        config.regressor_weight if config.regressor_weight is not None else weights[2] / weights[1])
         student = student_from(bundle / "encoder.onnx")
         t_train = time.perf_counter()
-        log = train_photo_encoder(student, heads, train, held_out, config, say)
+        seen = (train, held_out) if config.input == "grey" else (
+            replace(train, images=silhouette(train.images)), replace(held_out, images=silhouette(held_out.images)))
+        log = train_photo_encoder(student, heads, *seen, config, say)
         seconds_train = time.perf_counter() - t_train
         student.eval()
         export_onnx(student, torch.zeros(2, 1, 220, 220), staging / PHOTO_ENCODER, "image", "latent")
@@ -255,9 +275,9 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
         manifest.pop("size_options", None)  # measured on the files without the photo encoder
         previous = manifest["version"]
         manifest.update(version=version, created_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
-        manifest.setdefault("inference", {})["photo"] = {"temperature": 1.0}
+        manifest.setdefault("inference", {})["photo"] = {"temperature": 1.0, "input": config.input}
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
-        manifest["inference"]["photo"] = photo_calibration(staging, held_out)
+        manifest["inference"]["photo"] = {"input": config.input, **photo_calibration(staging, held_out)}
         manifest["training"]["photo_path"] = {
             "from_version": previous, "data_path": portable_path(data), "data_size": len(dataset),
             "train_size": len(train), "held_out_size": len(held_out), "photo": dataset.manifest.get("photo"),
