@@ -200,3 +200,25 @@ def test_a_silhouette_photo_path_reads_the_outline_alone(tmp_path):
     with pytest.raises(ValueError, match="keep must be one of"):
         photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path, "z",
                                 photo_path.PhotoPathConfig(epochs=1, keep="first"))
+
+
+def test_the_command_writes_the_new_version_and_its_report_from_one_evaluation(tmp_path, capsys):
+    from training.cli import main
+
+    report = tmp_path / "report"
+    assert main(["photo-path", str(S.tiny_bundle()), "--data", str(S.tiny_photo_data()), "--out", str(tmp_path),
+                 "--version", "0.0.4-cli", "--epochs", "1", "--batch-size", "8", "--threads", "1",
+                 "--keep", "last", "--geometry-limit", "3", "--workers", "1", "--report", str(report),
+                 "--compare", str(S.tiny_bundle())]) == 0
+    out = tmp_path / S.CATEGORY / "0.0.4-cli"
+    manifest = json.loads((out / "manifest.json").read_text())
+    # the report's metrics are the manifest's, and its table holds both versions (the tiny set has
+    # its test split alone, photo-like and clean pictures mixed)
+    assert json.loads((report / "metrics.json").read_text()) == manifest["metrics"]
+    text = (report / "report.md").read_text()
+    old = json.loads((S.tiny_bundle() / "manifest.json").read_text())["version"]
+    rows = [r for r in text.splitlines() if r.startswith(("| 0.0.4-cli |", f"| {old} |"))]
+    assert [r.split("|")[1].strip() for r in rows] == ["0.0.4-cli", old]
+    assert rows[0].split("|")[5:] != rows[1].split("|")[5:]  # the old bundle evaluated again, without the path
+    assert (report / "figure.png").is_file() and str(out) in text
+    assert f"photo-path: {report / 'report.md'}" in capsys.readouterr().out

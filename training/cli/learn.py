@@ -123,17 +123,32 @@ def cmd_recalibrate(args: argparse.Namespace) -> int:
 
 def _new_encoder_version(args: argparse.Namespace, command: str, make: Callable[..., Path], config: Any) -> int:
     """Run ``make(bundle, data, out, version, config, evaluate=...)`` (distill, photo-path) with the
-    evaluation options of ``args``, and print the new version's metrics on every split."""
-    from training.evaluation.evaluate import EvalSettings
-    from training.learn.distill import evaluate_metrics
+    evaluation options of ``args``, and print the new version's metrics on every split; with
+    ``--report``, the same evaluation also writes the report (``--compare``: bundles beside it)."""
+    import dataclasses
+
+    from training.evaluation.evaluate import EvalSettings, evaluate_splits
+    from training.evaluation.report import write_report
 
     settings = EvalSettings(geometry_limit=args.geometry_limit or None, workers=args.workers or os.cpu_count() or 1)
-    out = make(args.bundle, args.data, args.out, args.version, config,
-               evaluate=lambda b, d: evaluate_metrics(b, d, settings))
-    m = json.loads((out / "manifest.json").read_text())["metrics"]
+    made = []
+
+    def evaluate(bundle: Path, data: Path) -> dict[str, Any]:
+        made.append(evaluate_splits(bundle, data, settings=settings, progress=False))
+        return made[-1].metrics
+
+    out = make(args.bundle, args.data, args.out, args.version, config, evaluate=evaluate)
+    manifest = json.loads((out / "manifest.json").read_text())
+    m = manifest["metrics"]
     print(f"{command}: {summary_metrics(m)}")
     for name, split in m.get("splits", {}).items():
         print(f"{command}: {name} split: {summary_metrics(split)}")
+    if args.report:  # the evaluation was made on the staged files, now at ``out``
+        moved = {"bundle": out, "manifest": manifest}
+        evaluation = dataclasses.replace(made[-1], **moved, others={
+            k: dataclasses.replace(v, **moved) for k, v in made[-1].others.items()})
+        paths = write_report(evaluation, args.report, compare=args.compare)
+        print(f"{command}: {paths['report']}, {paths['metrics']}")
     return 0
 
 
@@ -151,6 +166,13 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
     return _new_encoder_version(args, "photo-path", photo_bundle, PhotoPathConfig(
         epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror, seed=args.seed,
         threads=args.threads, regressor_weight=args.regressor_weight, input=args.input, keep=args.keep))
+
+
+def _report_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--report", type=Path, default=None,
+                        help="also write the new version's evaluation report here (as image2mesh evaluate does)")
+    parser.add_argument("--compare", type=Path, nargs="+", default=None, metavar="BUNDLE",
+                        help="with --report: bundles whose metrics it shows beside (the bundle itself, say)")
 
 
 def add_commands(sub: argparse._SubParsersAction) -> None:
@@ -217,6 +239,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
     d.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
     d.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
+    _report_options(d)
     d.set_defaults(func=cmd_distill)
 
     ph = sub.add_parser("photo-path", help="a new version of a bundle with a photo encoder, trained on photo-like "
@@ -241,4 +264,5 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ph.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
     ph.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
     ph.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
+    _report_options(ph)
     ph.set_defaults(func=cmd_photo_path)
