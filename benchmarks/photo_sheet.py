@@ -22,6 +22,7 @@ import csv
 import json
 import sys
 import time
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -29,6 +30,7 @@ from PIL import Image, ImageDraw
 
 ROOT = Path(__file__).resolve().parents[1]
 THUMB_W, ROW_H = 180, 135
+WHITE_LEVEL = 250  # service.imaging.preprocess: a cut-out with no pixel darker kept nothing
 
 
 def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir: Path | None = None,
@@ -68,11 +70,16 @@ def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir:
         p = result.prediction
         novelty = getattr(result, "novelty", None)
         warnings = getattr(result, "warnings", [])
+        encoder = getattr(result, "encoder", None)  # the bundle's clean or photo path (older code: none)
         text = (f"{model.graph.nodes[p.node].name}\np = {p.confidence:.2f}"
                 + (f", novelty {novelty:.1f}" if novelty is not None else "")
-                + f"\n{result.background}, {ms:.0f} ms"
+                + f"\n{result.background}{f' ({encoder})' if encoder else ''}, {ms:.0f} ms"
                 + "".join(f"\n! {w.split(':')[0]}" for w in warnings))
-        rows.append(row | {"net": seen[-1], "vertices": result.mesh.final, "faces": result.mesh.faces, "text": text})
+        answer = {"template": model.graph.nodes[p.node].name, "confidence": float(p.confidence), "ms": ms,
+                  "novelty": None if novelty is None else float(novelty), "method": result.background,
+                  "encoder": encoder, "warnings": len(warnings), "empty": bool(seen[-1].min() >= WHITE_LEVEL)}
+        rows.append(row | answer | {"net": seen[-1], "vertices": result.mesh.final, "faces": result.mesh.faces,
+                                    "text": text})
         print(f"{r['image']} {cat}: {text.replace(chr(10), ' | ')}", flush=True)
     return rows
 
@@ -83,7 +90,7 @@ def dump(rows: list[dict], path: Path) -> None:
         for k in ("net", "vertices", "faces"):
             if k in r:
                 arrays[f"{i}_{k}"] = r[k]
-    meta = [{k: r[k] for k in ("image", "category", "box", "text")} for r in rows]
+    meta = [{k: v for k, v in r.items() if k not in ("net", "vertices", "faces")} for r in rows]
     np.savez_compressed(path, meta=json.dumps(meta), **arrays)
 
 
@@ -175,6 +182,27 @@ def overview(photos: Path, rows: list[dict], path: Path) -> Path:
                  optimize=True)
 
 
+def summary(rows: list[dict]) -> list[str]:
+    """A markdown table a category: objects answered, empty cut-outs, median time, distinct
+    templates (the most common), median confidence, novelty median (max), answers with warnings,
+    answers through the bundle's photo path."""
+    lines = ["| category | objects | empty cut-outs | ms median | distinct templates (most common) | confidence median "
+             "| novelty median (max) | answers with warnings | photo path |", "|---|---|---|---|---|---|---|---|---|"]
+    for cat in dict.fromkeys(r["category"] for r in rows):
+        got = [r for r in rows if r["category"] == cat and "template" in r]
+        if not got:
+            continue
+        names = [r["template"] for r in got]
+        top = Counter(names).most_common(1)[0][0]
+        novelty = [r["novelty"] for r in got if r["novelty"] is not None]
+        nov = f"{np.median(novelty):.1f} ({max(novelty):.1f})" if novelty else "-"
+        lines.append(f"| {cat} | {len(got)} | {sum(r['empty'] for r in got)} | {np.median([r['ms'] for r in got]):.0f} "
+                     f"| {len(set(names))} ({top} x {names.count(top)}) | "
+                     f"{np.median([r['confidence'] for r in got]):.2f} | {nov} | {sum(r['warnings'] > 0 for r in got)} "
+                     f"| {sum(r['encoder'] == 'photo' for r in got)} |")
+    return lines
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("photos", type=Path)
@@ -192,6 +220,7 @@ def main() -> None:
     rows = run(args.photos, args.code_root, args.box, args.max_mp, args.models, args.categories)
     if args.dump:
         dump(rows, args.dump)
+    print("\n".join(summary(rows)))
     if args.code_root == ROOT:
         before = load(args.before) if args.before else None
         for p in compose(args.photos, rows, before, args.out):
