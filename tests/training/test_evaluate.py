@@ -115,3 +115,20 @@ def test_the_report_shows_both_splits_and_draws_the_photo_like_one(with_splits, 
     rows = [line for line in text.splitlines() if line.startswith("| 0.0.1-test | fast")]
     assert len(rows) == 4 and sum("| photo-like |" in r for r in rows) == 2
     assert "not strictly comparable" not in text
+
+
+def test_the_photo_split_gives_the_kept_cut_outs_apart(with_splits):
+    from types import SimpleNamespace
+
+    from training.evaluation.evaluate import _on_kept
+
+    photo = with_splits.others["photo"]
+    lost = photo.test.background == 4
+    assert ("cutouts_kept" in photo.metrics) == bool(lost.any()) and "cutouts_kept" not in with_splits.metrics
+    # by hand: four pictures, the second lost, the last not measured
+    test = SimpleNamespace(index=np.array([1, 2, 0, 1]))
+    dist, ious = np.full((4, 3), np.nan), np.full((4, 3), np.nan)
+    dist[:3, 2], ious[:3, 2] = [0.01, 0.5, 0.03], [0.9, 0.1, 0.7]
+    got = _on_kept(test, np.array([1, 2, 2, 1]), np.array([True, False, True, True]),
+                   np.array([True, True, True, False]), dist, ious)
+    assert got == pytest.approx({"n": 3, "accuracy": 2 / 3, "n_geometry": 2, "dist3d": 0.02, "iou": 0.8})

@@ -259,6 +259,16 @@ def _summarise(test: Dataset, out: dict[str, np.ndarray], predicted: np.ndarray,
     return metrics
 
 
+def _on_kept(test: Dataset, predicted: np.ndarray, kept: np.ndarray, measured: np.ndarray, dist: np.ndarray,
+             ious: np.ndarray) -> dict[str, Any]:
+    """Accuracy, dist_3D and IoU (the full method) on the pictures whose cut-out was kept: what
+    the path does when the background removal works (a client's box or mask, say)."""
+    mesh = kept & measured
+    return {"n": int(kept.sum()), "accuracy": float(np.mean(predicted[kept] == test.index[kept])),
+            "n_geometry": int(mesh.sum()), "dist3d": float(dist[mesh, 2].mean()) if mesh.any() else None,
+            "iou": float(ious[mesh, 2].mean()) if mesh.any() else None}
+
+
 def evaluate_splits(bundle: Path, data: Path | None = None, *, gt_graph: Path | None = None,
                     settings: EvalSettings | None = None, progress: bool = True) -> Evaluation:
     """The bundle on every evaluation split of ``data`` (module docstring): the ``clean`` split's
@@ -330,6 +340,8 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     dist[chosen], ious[chosen] = measured[:, :3], measured[:, 3:]
 
     metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
+    if (lost := test.background == 4).any():  # photo-like pictures whose GrabCut cut-out was lost
+        metrics["cutouts_kept"] = _on_kept(test, predicted, ~lost, np.isin(np.arange(n), chosen), dist, ious)
     metrics["split"] = split or "test"
     metrics["blend_gain"] = model.blend_gain
     metrics["mirror"] = model.mirror

@@ -249,17 +249,21 @@ def splits_section(evaluation: Evaluation) -> list[str]:
              "(`training.data.photo`), then cut out by the service's own GrabCut in colour and preprocessed as a "
              "request is.", "",
              "| split | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU | IoU template / +FFD "
-             "| cut-outs lost |", "|---|---|---|---|---|---|---|---|---|"]
+             "| cut-outs lost | kept: Acc (%) / dist_3D / IoU |", "|---|---|---|---|---|---|---|---|---|---|"]
     for ev in (evaluation, *evaluation.others.values()):
         m, b = ev.metrics, ev.metrics["baselines"]
         lost = "-" if ev.test is None else f"{100 * np.mean(ev.test.background == 4):.1f} %"
+        k = m.get("cutouts_kept")
+        kept = "-" if not k else (f"{100 * k['accuracy']:.2f} / " + (
+            "-" if k["dist3d"] is None else f"{k['dist3d']:.4f} / {k['iou']:.3f}"))
         lines.append(f"| {SPLIT_NAMES.get(ev.split, ev.split)} | {100 * m['accuracy']:.2f} | "
                      f"{100 * m['precision']:.2f} | {100 * m['recall']:.2f} | {m['kappa_mse']:.4f} | "
                      f"{m['dist3d']:.4f} | {m['iou']:.3f} | {b['template']['iou']:.3f} / "
-                     f"{b['template_ffd']['iou']:.3f} | {lost} |")
+                     f"{b['template_ffd']['iou']:.3f} | {lost} | {kept} |")
     return lines + ["", "Cut-outs lost: photo-like images whose GrabCut mask overlaps the object's visible pixels by "
                     "less than half (IoU). They are evaluated as the service would serve them, lost cut-out and "
-                    "all: these figures are the whole path's, background removal included.", ""]
+                    "all: these figures are the whole path's, background removal included; `kept`: the same on "
+                    "the pictures whose cut-out was kept (what the path does when the background removal works).", ""]
 
 
 def _render_size(evaluation: Evaluation) -> str:
