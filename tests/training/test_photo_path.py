@@ -81,6 +81,8 @@ def test_the_new_version_keeps_every_file_and_records_the_photo_path(with_photo_
     assert log[0]["epoch"] == 0 and len(log) == 7 and [e.get("kept", False) for e in log] == [False] * 6 + [True]
     assert log[-1]["train_loss"] < log[1]["train_loss"]  # it learns (the tiny held-out set is too noisy to say)
     assert manifest["metrics"]["n_geometry"] == 3
+    if "size_options" in before:  # the shared files' record, measured on the version they came from
+        assert manifest["size_options"] == before["size_options"] | {"measured_on_version": before["version"]}
 
 
 def test_only_pictures_cut_out_from_a_background_take_the_photo_path(with_photo_path):

@@ -161,6 +161,8 @@ def _options(manifest: dict[str, Any]) -> str:
         parts.append(f"blend gain {gain:g}")
     if (manifest.get("inference") or {}).get("mirror"):
         parts.append("mirror averaging")
+    if photo_path := (manifest.get("inference") or {}).get("photo"):
+        parts.append(f"photo path ({photo_path.get('input', 'grey')})")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("mirror augmentation", cfg.get("mirror_augment")),
                                     ("clean-render CAE targets", cfg.get("cae_target") == "clean"

@@ -272,7 +272,8 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
         student.eval()
         export_onnx(student, torch.zeros(2, 1, 220, 220), staging / PHOTO_ENCODER, "image", "latent")
         manifest["files"][PHOTO_ENCODER] = sha256_file(staging / PHOTO_ENCODER)
-        manifest.pop("size_options", None)  # measured on the files without the photo encoder
+        if "size_options" in manifest:  # measured on the shared files, kept byte for byte; the photo encoder is float32
+            manifest["size_options"]["measured_on_version"] = manifest["version"]
         previous = manifest["version"]
         manifest.update(version=version, created_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         manifest.setdefault("inference", {})["photo"] = {"temperature": 1.0, "input": config.input}
