@@ -18,12 +18,13 @@ the graph builder ingests: cleaned, canonical frame, 2,500 vertices):
 With the training extras installed (``make venv``)::
 
     python benchmarks/realcad.py REALCAD --out COVERAGE.md [--models models] [--compare OLD_MODELS]
-        [--graphs BUILD] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
+        [--graphs BUILD] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json] [--no-fit]
 
 ``--models`` and ``--compare`` are bundle roots (``<root>/<category>/<version>``); the newest bundle
 of each category is used; coverage is measured on ``--models``' graphs, or with ``--graphs ROOT``
 on ``ROOT/<category>/graph/graph.npz`` (a ``build`` folder: a family not trained yet). The markdown goes to
-``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``.
+``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``; ``--no-fit``
+skips the coverage fits (the slow part) and measures the bundles alone.
 """
 from __future__ import annotations
 
@@ -165,17 +166,7 @@ def measure(job: tuple[int, RealMesh]) -> dict:
         row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
                      "vertices": len(mesh.vertices)}
         graph = load_graph(graph_path(real.category))
-        dst = fit.prepare(mesh.vertices, mesh.faces, FIT)
-        rng = np.random.default_rng([FIT.seed, k])
-        fits = []
-        for node in graph.nodes:
-            src = fit.prepare(node.vertices, node.faces, FIT)
-            before = fit.surface_distance(src.vertices, src.faces, dst, rng, FIT.n_eval)
-            dp = fit.fit_pair(src, dst, FIT)
-            after = fit.surface_distance(fit.deformed_vertices(src, dp), src.faces, dst, rng, FIT.n_eval)
-            fits.append((after, before, node.name))
-        after, before, name = min(fits)
-        row["fit"] = {"after": after, "before": before, "node": name}
+        row["fit"] = _nearest_fit(graph, mesh, k) if _STATE.get("fit", True) else None
         # pictures: the same viewpoints and photo draws for every bundle
         target = M.prepare_target(mesh.vertices, mesh.faces, n_points=N_POINTS, rng=np.random.default_rng([7, k]))
         renderer = MeshRenderer(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
@@ -201,6 +192,22 @@ def measure(job: tuple[int, RealMesh]) -> dict:
             row["bundles"][str(root)] = scores | {"version": model.manifest.get("version")}
     row["seconds"] = round(time.perf_counter() - t0, 1)
     return row
+
+
+def _nearest_fit(graph, mesh, k: int) -> dict:
+    """The graph builder's symmetric-FFD fit of every node onto ``mesh``: the nearest node's
+    surface distance before and after."""
+    dst = fit.prepare(mesh.vertices, mesh.faces, FIT)
+    rng = np.random.default_rng([FIT.seed, k])
+    fits = []
+    for node in graph.nodes:
+        src = fit.prepare(node.vertices, node.faces, FIT)
+        before = fit.surface_distance(src.vertices, src.faces, dst, rng, FIT.n_eval)
+        dp = fit.fit_pair(src, dst, FIT)
+        after = fit.surface_distance(fit.deformed_vertices(src, dp), src.faces, dst, rng, FIT.n_eval)
+        fits.append((after, before, node.name))
+    after, before, name = min(fits)
+    return {"after": after, "before": before, "node": name}
 
 
 def graph_path(category: str) -> Path:
@@ -243,12 +250,14 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
     order = sorted({r["category"] for r in rows})
     for cat in [*order, "mean"]:
         sel = [r for r in rows if cat == "mean" or r["category"] == cat]
-        fit_after = float(np.mean([r["fit"]["after"] for r in sel]))
-        fit_before = float(np.mean([r["fit"]["before"] for r in sel]))
         spread = float(np.mean([spreads[c] for c in order])) if cat == "mean" else spreads[cat]
-        cells = [f"**{cat}**" if cat == "mean" else cat, str(len(sel)), f"{fit_before:.4f}", f"{fit_after:.4f}",
-                 f"{spread:.4f}",
-                 f"{fit_after / spread:.1f}"]
+        cells = [f"**{cat}**" if cat == "mean" else cat, str(len(sel))]
+        if all(r["fit"] for r in sel):
+            fit_after = float(np.mean([r["fit"]["after"] for r in sel]))
+            fit_before = float(np.mean([r["fit"]["before"] for r in sel]))
+            cells += [f"{fit_before:.4f}", f"{fit_after:.4f}", f"{spread:.4f}", f"{fit_after / spread:.1f}"]
+        else:  # --no-fit
+            cells += ["-", "-", f"{spread:.4f}", "-"]
         for n in names:
             got = [r["bundles"][n] for r in sel if n in r["bundles"]]
             if not got:
@@ -263,9 +272,10 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
               "| category | file | front | nearest node | fit before -> after | " + " | ".join(
                   f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
               + " |", "|---|---|---|---|---|" + "---|---|" * len(names)]
-    for r in sorted(rows, key=lambda r: (r["category"], -r["fit"]["after"])):
-        cells = [r["category"], f"`{r['file']}`", r["front"], r["fit"]["node"],
-                 f"{r['fit']['before']:.4f} -> {r['fit']['after']:.4f}"]
+    for r in sorted(rows, key=lambda r: (r["category"], -(r["fit"] or {"after": 0})["after"], r["file"])):
+        f = r["fit"]
+        cells = [r["category"], f"`{r['file']}`", r["front"], f["node"] if f else "-",
+                 f"{f['before']:.4f} -> {f['after']:.4f}" if f else "-"]
         for n in names:
             b = r["bundles"].get(n)
             cells += ["-", "-"] if b is None else [f"{b['clean']['dist3d']:.4f} / {b['photo']['dist3d']:.4f}",
@@ -293,20 +303,22 @@ def main() -> None:
     p.add_argument("--categories", nargs="+", default=list(CATEGORIES), choices=CATEGORIES)
     p.add_argument("--views", type=int, default=6, help="renders per mesh, clean and photo-like each (default 6)")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--no-fit", action="store_true",
+                   help="skip the coverage fits (the slow part): the bundles' reconstructions alone")
     args = p.parse_args()
     meshes = read_sources(args.realcad, tuple(args.categories))
     if not meshes:
         raise SystemExit(f"{args.realcad}: no meshes of {', '.join(args.categories)} in SOURCES.md")
     roots = [args.models] + ([args.compare] if args.compare else [])
-    _STATE.update(views=args.views, roots=roots, graphs=args.graphs)
+    _STATE.update(views=args.views, roots=roots, graphs=args.graphs, fit=not args.no_fit)
     t0 = time.perf_counter()
     jobs = list(enumerate(meshes))
     rows = []
     with mp.get_context("fork").Pool(args.workers) as pool:
         for row in pool.imap_unordered(measure, jobs):
             rows.append(row)
-            print(f"{row['category']:12s} {row['file']:40s} fit {row['fit']['after']:.4f} ({row['seconds']} s)",
-                  file=sys.stderr)
+            fitted = f"fit {row['fit']['after']:.4f}" if row["fit"] else "no fit"
+            print(f"{row['category']:12s} {row['file']:40s} {fitted} ({row['seconds']} s)", file=sys.stderr)
     spreads = {c: family_spread(c) for c in sorted({r["category"] for r in rows})}
     args.out.write_text(markdown(rows, roots, spreads, args.views, args.graphs))
     if args.json:
