@@ -223,4 +223,7 @@ def test_the_command_writes_the_new_version_and_its_report_from_one_evaluation(t
     assert [r.split("|")[1].strip() for r in rows] == ["0.0.4-cli", old]
     assert rows[0].split("|")[5:] != rows[1].split("|")[5:]  # the old bundle evaluated again, without the path
     assert (report / "figure.png").is_file() and str(out) in text
+    assert "## Photo path" in text and "at the kept epoch 1 " in text and "reading grey pictures" in text
+    count = json.loads((S.tiny_photo_data() / "manifest.json").read_text())["count"]
+    assert f"`{S.tiny_photo_data()}`: {count} samples" in text  # the evaluated set's own size
     assert f"photo-path: {report / 'report.md'}" in capsys.readouterr().out

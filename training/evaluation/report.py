@@ -114,6 +114,37 @@ def calibration_section(manifest: dict[str, Any]) -> list[str]:
     return text
 
 
+def photo_path_section(manifest: dict[str, Any]) -> list[str]:
+    """"## Photo path": how the photo encoder was trained (``training.learn.photo_path``) and the
+    photo path's calibration (``manifest.inference.photo``)."""
+    record = manifest.get("training", {}).get("photo_path")
+    photo = (manifest.get("inference") or {}).get("photo")
+    if not record or not photo:
+        return []
+    cfg, log, seconds = record.get("config", {}), record.get("log", []), record.get("seconds", {})
+    kept = next((e for e in log if e.get("kept")), log[-1] if log else {})
+    fitted = photo.get("fitted_on", {})
+    text = ["## Photo path", "",
+            f"Pictures cut out from a background (GrabCut, a mask, a box) go through `photo_encoder.onnx`, the "
+            f"others through `encoder.onnx`; every other file is version {record.get('from_version')}'s, byte for "
+            f"byte. The photo encoder started from that encoder and learnt, through its frozen heads (classifier "
+            f"cross-entropy + {record.get('regressor_weight', 0):g} x regressor loss), on the "
+            f"{record.get('train_size')} training pictures of `{record.get('data_path')}` "
+            f"({record.get('data_size')} samples, photo-like fraction {record.get('photo')}), reading "
+            f"{cfg.get('input', 'grey')} pictures; {cfg.get('epochs')} epochs, {seconds.get('train', 0):.0f} s of "
+            f"training, {seconds.get('all', 0):.0f} s in all.", ""]
+    if log:
+        text += [f"On its {record.get('held_out_size')} held-out photo-like test pictures (outside the evaluation "
+                 f"splits): index accuracy {100 * log[0]['held_out_accuracy']:.1f} % before, "
+                 f"{100 * kept.get('held_out_accuracy', 0):.1f} % at the kept epoch {kept.get('epoch')} "
+                 f"(loss {log[0]['held_out_loss']:.3f} -> {kept.get('held_out_loss', 0):.3f}).", ""]
+    if fitted:
+        text += [f"Its softmax temperature **T = {photo['temperature']:.3f}**, fitted by NLL on those pictures: "
+                 f"ECE {fitted['ece']['before']:.4f} -> {fitted['ece']['after']:.4f}, NLL "
+                 f"{fitted['nll']['before']:.4f} -> {fitted['nll']['after']:.4f}.", ""]
+    return text
+
+
 def _size_section(manifest: dict[str, Any]) -> list[str]:
     opts = manifest.get("size_options", {})
     if not opts.get("reference_metrics"):
@@ -276,6 +307,14 @@ def _render_size(evaluation: Evaluation) -> str:
     return f" rendered at {render['width']} x {render['height']}"
 
 
+def _data_size(evaluation: Evaluation, training: dict[str, Any]) -> Any:
+    """The evaluated data set's sample count (its manifest's), else the one the bundle recorded."""
+    try:
+        return json.loads((evaluation.data_dir / "manifest.json").read_text())["count"]
+    except (OSError, KeyError, ValueError):
+        return training.get("data_size")
+
+
 def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | None,
                     compare: list[Path] | None = None) -> str:
     """The text of report.md (``compare``: other bundles whose metrics to show beside these)."""
@@ -288,8 +327,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
             _minutes(log, "classifier"), m["kappa_mse"], _minutes(log, "regressor"), m["dist3d"], m["iou"])
     lines = [f"# Image2Mesh evaluation: {category}, bundle {version}", "",
              f"Bundle `{evaluation.bundle}`; preset `{tr.get('preset')}`, seed {tr.get('seed')}; data set "
-             f"`{evaluation.data_dir}`: {tr.get('data_size')} samples{_render_size(evaluation)}, {m['n_test']} in "
-             f"the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split, "
+             f"`{evaluation.data_dir}`: {_data_size(evaluation, tr)} samples{_render_size(evaluation)}, "
+             f"{m['n_test']} in the {SPLIT_NAMES.get(evaluation.split, evaluation.split)} split, "
              f"K = {man.get('graph', {}).get('nodes')} nodes. Evaluated through onnxruntime and "
              "`service.geometry.reconstruct` (the service's path); meshes measured on "
              f"{m['n_geometry']} of the {m['n_test']} samples of each split.", "",
@@ -326,7 +365,8 @@ def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | 
     beats = m["full_beats_baselines"]
     lines += ["", f"Full method better than both baselines on dist_3D: **{'yes' if beats['dist3d'] else 'no'}**, "
               f"on IoU: **{'yes' if beats['iou'] else 'no'}**. Index accuracy {100 * m['accuracy']:.2f} %.", "",
-              *_shrink_section(man), *_blend_section(man), *calibration_section(man), "## Size options", "",
+              *_shrink_section(man), *_blend_section(man), *calibration_section(man), *photo_path_section(man),
+              "## Size options", "",
               *_size_section(man)]
     if compare:
         lines += ["## Options compared", "", "Each bundle on the same splits of the same data set (evaluated "
