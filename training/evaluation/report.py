@@ -122,13 +122,14 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
     if not record or not photo:
         return []
     cfg, log, seconds = record.get("config", {}), record.get("log", []), record.get("seconds", {})
+    loss = manifest.get("training", {}).get("config", {}).get("classifier_loss", "multilabel_soft_margin")
     kept = next((e for e in log if e.get("kept")), log[-1] if log else {})
     fitted = photo.get("fitted_on", {})
     text = ["## Photo path", "",
             f"Pictures cut out from a background (GrabCut, a mask, a box) go through `photo_encoder.onnx`, the "
             f"others through `encoder.onnx`; every other file is version {record.get('from_version')}'s, byte for "
-            f"byte. The photo encoder started from that encoder and learnt, through its frozen heads (classifier "
-            f"cross-entropy + {record.get('regressor_weight', 0):g} x regressor loss), on the "
+            f"byte. The photo encoder started from that encoder and learnt, through its frozen heads (the "
+            f"classifier's {loss} loss + {record.get('regressor_weight', 0):g} x the regressor's), on the "
             f"{record.get('train_size')} training pictures of `{record.get('data_path')}` "
             f"({record.get('data_size')} samples, photo-like fraction {record.get('photo')}), reading "
             f"{cfg.get('input', 'grey')} pictures; {cfg.get('epochs')} epochs, {seconds.get('train', 0):.0f} s of "
