@@ -30,7 +30,6 @@ from PIL import Image, ImageDraw
 
 ROOT = Path(__file__).resolve().parents[1]
 THUMB_W, ROW_H = 180, 135
-WHITE_LEVEL = 250  # service.imaging.preprocess: a cut-out with no pixel darker kept nothing
 
 
 def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir: Path | None = None,
@@ -40,6 +39,7 @@ def run(photos: Path, code_root: Path, use_box: bool, max_mp: float, models_dir:
     sys.path.insert(1, str(ROOT))
     import service.inference.pipeline as pipeline
     from service.bundle import newest_shipped
+    from service.imaging.preprocess import WHITE_LEVEL  # a cut-out with no pixel darker kept nothing
     from service.inference.model import load_model
     from service.inference.sessions import SessionConfig
 

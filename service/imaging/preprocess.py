@@ -10,7 +10,8 @@
 4. resized to 220 x 220 (area interpolation when shrinking, bilinear when enlarging).
 
 ``silhouette``: the object of such an image as one flat grey on white, for a network that reads
-the outline alone (a bundle's photo path with ``inference.photo.input`` ``silhouette``).
+the outline alone; ``encoder_input``: what an encoder that reads ``grey`` or ``silhouette``
+(a bundle's ``inference.photo.input``) is given, in the service, the evaluation and training.
 
 ``to_network_input``: uint8 (N, 220, 220) -> float32 (N, 1, 220, 220) in [-1, 1]
 (``x / 127.5 - 1``), the range of the autoencoder's Tanh output.
@@ -76,6 +77,12 @@ def silhouette(images: np.ndarray) -> np.ndarray:
     output) is darker than ``WHITE_LEVEL``, white elsewhere."""
     x = np.asarray(images)
     return np.where(x < WHITE_LEVEL, np.uint8(SILHOUETTE_GREY), np.uint8(255)).astype(np.uint8)
+
+
+def encoder_input(images: np.ndarray, reads: str) -> np.ndarray:
+    """``images`` (``preprocess``'s output) as an encoder that reads ``reads`` takes them: as they
+    are for "grey", their ``silhouette`` for "silhouette"."""
+    return silhouette(images) if reads == "silhouette" else images
 
 
 def to_network_input(images: np.ndarray) -> np.ndarray:

@@ -43,7 +43,7 @@ from service.imaging.background import (
 )
 from service.imaging.decode import WORK_SIDE, Photo, decode_photo
 from service.imaging.hints import decode_mask, work_box
-from service.imaging.preprocess import preprocess, silhouette, to_network_input
+from service.imaging.preprocess import encoder_input, preprocess, to_network_input
 from service.inference.model import LoadedModel, Prediction, merge_mirrors, with_mirrors
 
 MeshFormat = Literal["glb", "obj", "json"]
@@ -168,8 +168,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("background")
     network_input = preprocess(cutout.image, cutout.mask)
     photo_path = model.uses_photo_path(cutout.method)
-    if model.manifest.photo_input(photo_path) == "silhouette":
-        network_input = silhouette(network_input)
+    network_input = encoder_input(network_input, model.manifest.photo_input(photo_path))
     x = to_network_input(network_input)
     if model.mirror:
         x = with_mirrors(x)

@@ -45,7 +45,7 @@ from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
-from service.imaging.preprocess import silhouette, to_network_input
+from service.imaging.preprocess import encoder_input, to_network_input
 from service.inference.model import merge_mirrors, with_mirrors
 from service.inference.novelty import raw_errors
 from training.data.dataset import Dataset, eval_splits, load_dataset
@@ -142,10 +142,9 @@ class OnnxBundle:
         out: dict[str, list[np.ndarray]] = {"logits": [], "kappa": [], "cae_se": [], "silhouette_error": []}
         groups = [(np.flatnonzero(~photo), "encoder"), (np.flatnonzero(photo), "photo_encoder")]
         for group, name in groups:
-            outline = name == "photo_encoder" and self.photo_input == "silhouette"
+            reads = self.photo_input if name == "photo_encoder" else "grey"
             for start in range(0, len(group), batch_size):
-                batch = images[group[start:start + batch_size]]
-                x = to_network_input(silhouette(batch) if outline else batch)
+                x = to_network_input(encoder_input(images[group[start:start + batch_size]], reads))
                 z = self.sessions[name].run(["latent"], {"image": with_mirrors(x) if self.mirror else x})[0]
                 out["logits"].append(merge_mirrors(self.sessions["classifier"].run(["logits"], {"latent": z})[0],
                                                    self.mirror))
@@ -340,15 +339,16 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     dist[chosen], ious[chosen] = measured[:, :3], measured[:, 3:]
 
     metrics = _summarise(test, out, predicted, kappa_pred, measured, settings)
+    is_measured = np.isin(np.arange(n), chosen)
     if (lost := test.background == 4).any():  # photo-like pictures whose GrabCut cut-out was lost
-        metrics["cutouts_kept"] = _on_kept(test, predicted, ~lost, np.isin(np.arange(n), chosen), dist, ious)
+        metrics["cutouts_kept"] = _on_kept(test, predicted, ~lost, is_measured, dist, ious)
     metrics["split"] = split or "test"
     metrics["blend_gain"] = model.blend_gain
     metrics["mirror"] = model.mirror
     if "cae_se" not in out:
         metrics["cae_mse"], metrics["cae_mse_source"] = _cae_from_log(manifest, bundle), "training log"
     samples = {"sample_id": test.sample_id, "index": test.index, "predicted": predicted,
-               "measured": np.isin(np.arange(n), chosen)}
+               "measured": is_measured}
     for i, m in enumerate(METHODS):
         samples[f"dist3d_{m}"], samples[f"iou_{m}"] = dist[:, i], ious[:, i]
     return Evaluation(metrics=metrics, samples=samples, manifest=manifest, bundle=bundle, data_dir=data_dir,

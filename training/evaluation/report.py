@@ -310,10 +310,7 @@ def _render_size(evaluation: Evaluation) -> str:
 
 def _data_size(evaluation: Evaluation, training: dict[str, Any]) -> Any:
     """The evaluated data set's sample count (its manifest's), else the one the bundle recorded."""
-    try:
-        return json.loads((evaluation.data_dir / "manifest.json").read_text())["count"]
-    except (OSError, KeyError, ValueError):
-        return training.get("data_size")
+    return (evaluation.test.manifest if evaluation.test is not None else {}).get("count", training.get("data_size"))
 
 
 def report_markdown(evaluation: Evaluation, curves: Path | None, figure: Path | None,

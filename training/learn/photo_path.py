@@ -36,7 +36,7 @@ from torch import nn
 
 from service.bundle import DEFAULT_NOVELTY_WARNING, PHOTO_ENCODER
 from service.bundle.digest import sha256_file
-from service.imaging.preprocess import silhouette, to_network_input
+from service.imaging.preprocess import encoder_input, to_network_input
 from training.data.dataset import Dataset, load_dataset
 from training.data.write import eval_ids, settings_from_manifest
 from training.files import new_version, portable_path
@@ -265,8 +265,7 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
                        config.regressor_weight if config.regressor_weight is not None else weights[2] / weights[1])
         student = student_from(bundle / "encoder.onnx")
         t_train = time.perf_counter()
-        seen = (train, held_out) if config.input == "grey" else (
-            replace(train, images=silhouette(train.images)), replace(held_out, images=silhouette(held_out.images)))
+        seen = [replace(d, images=encoder_input(d.images, config.input)) for d in (train, held_out)]
         log = train_photo_encoder(student, heads, *seen, config, say)
         seconds_train = time.perf_counter() - t_train
         student.eval()

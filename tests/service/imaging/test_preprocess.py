@@ -58,3 +58,17 @@ def test_network_input_range_and_shape():
     assert x.shape == (1, 1, SIZE, SIZE) and x.dtype == np.float32
     assert x.min() >= -1 and x.max() == 1.0
     np.testing.assert_allclose(to_network_input(np.array([[0, 255]], np.uint8))[0, 0], [[-1, 1]], atol=1e-7)
+
+
+def test_an_encoder_reads_the_picture_or_its_silhouette():
+    from service.imaging.preprocess import SILHOUETTE_GREY, WHITE_LEVEL, encoder_input
+
+    img = np.full((4, 220, 220), 255, np.uint8)
+    img[:, 50:100, 60:120] = np.arange(50 * 60, dtype=np.int64).reshape(50, 60) % 200
+    img[:, 0, 0] = WHITE_LEVEL  # at the white level: background
+    assert encoder_input(img, "grey") is img
+    outline = encoder_input(img, "silhouette")
+    assert outline.dtype == np.uint8 and outline.shape == img.shape
+    assert set(np.unique(outline)) == {SILHOUETTE_GREY, 255}
+    np.testing.assert_array_equal(outline == SILHOUETTE_GREY, img < WHITE_LEVEL)
+    np.testing.assert_array_equal(encoder_input(outline, "silhouette"), outline)
