@@ -186,6 +186,10 @@ class InferenceSpec(_Open):
     #: the photo path (``PhotoPathSpec``), present exactly when the bundle ships ``photo_encoder.onnx``
     photo: PhotoPathSpec | None = None
 
+    def encoder_reads(self, photo: bool) -> str:
+        """What the encoder of the clean or the photo path reads (``service.imaging.preprocess.encoder_input``)."""
+        return self.photo.input if photo and self.photo else "grey"
+
 
 class BundleManifest(_Open):
     """``manifest.json``; fields beyond the contract's are kept as they are."""
@@ -249,10 +253,6 @@ class BundleManifest(_Open):
     def temperature_for(self, photo: bool) -> float:
         """The softmax temperature of the clean or the photo path."""
         return self.inference.photo.temperature if photo and self.inference.photo else self.calibration.temperature
-
-    def photo_input(self, photo: bool) -> str:
-        """What the encoder of the clean or the photo path reads: grey or silhouette."""
-        return self.inference.photo.input if photo and self.inference.photo else "grey"
 
     def novelty_for(self, photo: bool) -> NoveltySpec:
         """The novelty score's spec of the clean or the photo path."""

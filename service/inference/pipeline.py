@@ -168,7 +168,7 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     watch.lap("background")
     network_input = preprocess(cutout.image, cutout.mask)
     photo_path = model.uses_photo_path(cutout.method)
-    network_input = encoder_input(network_input, model.manifest.photo_input(photo_path))
+    network_input = encoder_input(network_input, model.manifest.inference.encoder_reads(photo_path))
     x = to_network_input(network_input)
     if model.mirror:
         x = with_mirrors(x)

@@ -118,7 +118,7 @@ class OnnxBundle:
         #: mirror averaging (``service.inference.model``), as the service runs the bundle
         self.mirror = inference.mirror
         #: what the photo encoder reads (``manifest.inference.photo.input``)
-        self.photo_input = inference.photo.input if inference.photo else "grey"
+        self.photo_input = inference.encoder_reads(photo=True)
         #: the dP bounds kappa is projected onto (``service.geometry.blend.project_kappa``), as served
         self.dp_bounds = prior.dp_bounds(self.graph.pairwise_dp)
 
