@@ -18,13 +18,17 @@ the graph builder ingests: cleaned, canonical frame, 2,500 vertices):
 With the training extras installed (``make venv``)::
 
     python benchmarks/realcad.py REALCAD --out COVERAGE.md [--models models] [--compare OLD_MODELS]
-        [--graphs BUILD] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json] [--no-fit]
+        [--graphs BUILD | --family] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
+        [--no-fit | --fit-only]
 
 ``--models`` and ``--compare`` are bundle roots (``<root>/<category>/<version>``); the newest bundle
 of each category is used; coverage is measured on ``--models``' graphs, or with ``--graphs ROOT``
-on ``ROOT/<category>/graph/graph.npz`` (a ``build`` folder: a family not trained yet). The markdown goes to
+on ``ROOT/<category>/graph/graph.npz`` (a ``build`` folder: a family not trained yet), or with
+``--family`` on the built-in family as the code makes it now (``training.shapes``, ingested as the
+graph builder ingests it; no graph needed, so no ``family`` column). The markdown goes to
 ``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``; ``--no-fit``
-skips the coverage fits (the slow part) and measures the bundles alone.
+skips the coverage fits (the slow part) and measures the bundles alone; ``--fit-only`` measures
+the coverage alone (no renders, no bundles).
 """
 from __future__ import annotations
 
@@ -165,8 +169,12 @@ def measure(job: tuple[int, RealMesh]) -> dict:
         mesh = ingested.mesh
         row: dict = {"category": real.category, "file": real.path.name, "front": ingested.front,
                      "vertices": len(mesh.vertices)}
-        graph = load_graph(graph_path(real.category))
+        graph = _coverage_graph(real.category)
         row["fit"] = _nearest_fit(graph, mesh, k) if _STATE.get("fit", True) else None
+        row["bundles"] = {}
+        if not views:  # --fit-only
+            row["seconds"] = round(time.perf_counter() - t0, 1)
+            return row
         # pictures: the same viewpoints and photo draws for every bundle
         target = M.prepare_target(mesh.vertices, mesh.faces, n_points=N_POINTS, rng=np.random.default_rng([7, k]))
         renderer = MeshRenderer(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
@@ -176,7 +184,6 @@ def measure(job: tuple[int, RealMesh]) -> dict:
             view = sample_view(real.category, vrng)
             clean.append(preprocess(renderer.render(view)))
             photo.append(photo_input(renderer, view, vrng, as_served=True)[0])
-        row["bundles"] = {}
         for root in roots:
             model = _bundle(root, real.category)
             if model is None:
@@ -188,7 +195,7 @@ def measure(job: tuple[int, RealMesh]) -> dict:
                          for j, (vv, ff, _) in enumerate(recs)]
                 scores[split] = {"dist3d": float(np.mean([d for d, _ in pairs])),
                                  "iou": float(np.mean([i for _, i in pairs])),
-                                 "nodes": [graph.nodes[c].name for _, _, c in recs]}
+                                 "nodes": [model.graph.nodes[c].name for _, _, c in recs]}
             row["bundles"][str(root)] = scores | {"version": model.manifest.get("version")}
     row["seconds"] = round(time.perf_counter() - t0, 1)
     return row
@@ -210,6 +217,40 @@ def _nearest_fit(graph, mesh, k: int) -> dict:
     return {"after": after, "before": before, "node": name}
 
 
+@dataclass(frozen=True)
+class _Member:
+    name: str
+    vertices: np.ndarray
+    faces: np.ndarray
+
+
+@dataclass(frozen=True)
+class _Family:
+    """The built-in family as the code makes it now, ingested as ``image2mesh graph`` ingests it."""
+
+    nodes: list[_Member]
+
+
+def built_in_family(category: str) -> _Family:
+    import tempfile
+
+    from training.ingest import ingest_folder
+    from training.shapes import write_shapes
+
+    with tempfile.TemporaryDirectory(prefix="realcad-family-") as tmp:
+        write_shapes(category, Path(tmp))
+        ingested = ingest_folder(Path(tmp), budget=2500)
+    return _Family([_Member(m.name, m.mesh.vertices, m.mesh.faces) for m in ingested])
+
+
+def _coverage_graph(category: str):
+    """What the coverage is measured on: the built-in family (``--family``, made in the parent
+    before the workers fork) or a graph file."""
+    if "families" in _STATE:
+        return _STATE["families"][category]
+    return load_graph(graph_path(category))
+
+
 def graph_path(category: str) -> Path:
     """The graph the coverage is measured on: ``--graphs``' or the first bundle root's."""
     if _STATE.get("graphs"):
@@ -218,7 +259,10 @@ def graph_path(category: str) -> Path:
 
 
 def family_spread(category: str) -> float:
-    """Median over the graph's nodes of the fit error onto its nearest other node (after the FFD)."""
+    """Median over the graph's nodes of the fit error onto its nearest other node (after the FFD);
+    NaN for ``--family`` (no pairwise fits without a graph)."""
+    if "families" in _STATE:
+        return float("nan")
     g = load_graph(graph_path(category))
     err = np.array(g.pairwise_error, np.float64)
     np.fill_diagonal(err, np.inf)
@@ -226,7 +270,7 @@ def family_spread(category: str) -> float:
 
 
 def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], views: int,
-             graphs: Path | None = None) -> str:
+             graphs: Path | None = None, family: bool = False) -> str:
     names = [str(r) for r in roots]
 
     def label(root: str) -> str:
@@ -236,17 +280,20 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
         return f"`{shown}` ({', '.join(sorted(v for v in versions if v))})"
 
     lines = ["# The built-in families against real objects", "",
-             f"Measured by `benchmarks/realcad.py` on {len(rows)} real CAD meshes; {views} views each; bundles: "
-             + "; ".join(label(n) for n in names) + "; coverage on "
-             + ("the first bundles' graphs" if graphs is None else f"the graphs under `{graphs.name}/`") + ".", "",
+             f"Measured by `benchmarks/realcad.py` on {len(rows)} real CAD meshes; "
+             + (f"{views} views each; bundles: " + "; ".join(label(n) for n in names) if names
+                else "coverage alone (no renders, no bundles)") + "; coverage on "
+             + ("the built-in families as the code makes them now" if family
+                else "the first bundles' graphs" if graphs is None else f"the graphs under `{graphs.name}/`")
+             + ".", "",
              "Fit: the graph builder's symmetric-FFD fit of the nearest family member (two-sided surface distance, "
              "bounding-box diagonal 1), before -> after the fit; family: the same figure among the family's own "
              "members (median). dist_3D and IoU: the bundle's reconstruction from renders of the real mesh against "
              "the real mesh, clean and photo-like.", "",
              "## Summary", "",
-             "| category | meshes | fit before (mean) | fit after (mean) | family | ratio | " + " | ".join(
-                 f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
-             + " |", "|---|---|---|---|---|---|" + "---|---|" * len(names)]
+             "| category | meshes | fit before (mean) | fit after (mean) | family | ratio |" + "".join(
+                 f" {tag} dist_3D clean / photo | {tag} IoU clean / photo |" for tag in ("new", "old")[:len(names)]),
+             "|---|---|---|---|---|---|" + "---|---|" * len(names)]
     order = sorted({r["category"] for r in rows})
     for cat in [*order, "mean"]:
         sel = [r for r in rows if cat == "mean" or r["category"] == cat]
@@ -255,7 +302,9 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
         if all(r["fit"] for r in sel):
             fit_after = float(np.mean([r["fit"]["after"] for r in sel]))
             fit_before = float(np.mean([r["fit"]["before"] for r in sel]))
-            cells += [f"{fit_before:.4f}", f"{fit_after:.4f}", f"{spread:.4f}", f"{fit_after / spread:.1f}"]
+            known = np.isfinite(spread)
+            cells += [f"{fit_before:.4f}", f"{fit_after:.4f}", f"{spread:.4f}" if known else "-",
+                      f"{fit_after / spread:.1f}" if known else "-"]
         else:  # --no-fit
             cells += ["-", "-", f"{spread:.4f}", "-"]
         for n in names:
@@ -269,9 +318,9 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
                       f"{mean['iou']['clean']:.3f} / {mean['iou']['photo']:.3f}"]
         lines.append("| " + " | ".join(cells) + " |")
     lines += ["", "## Per mesh", "",
-              "| category | file | front | nearest node | fit before -> after | " + " | ".join(
-                  f"{tag} dist_3D clean / photo | {tag} IoU clean / photo" for tag in ("new", "old")[:len(names)])
-              + " |", "|---|---|---|---|---|" + "---|---|" * len(names)]
+              "| category | file | front | nearest node | fit before -> after |" + "".join(
+                  f" {tag} dist_3D clean / photo | {tag} IoU clean / photo |" for tag in ("new", "old")[:len(names)]),
+              "|---|---|---|---|---|" + "---|---|" * len(names)]
     for r in sorted(rows, key=lambda r: (r["category"], -(r["fit"] or {"after": 0})["after"], r["file"])):
         f = r["fit"]
         cells = [r["category"], f"`{r['file']}`", r["front"], f["node"] if f else "-",
@@ -300,18 +349,28 @@ def main() -> None:
     p.add_argument("--compare", type=Path, default=None, help="a second bundle root, e.g. an older checkout's")
     p.add_argument("--graphs", type=Path, default=None,
                    help="measure coverage on ROOT/<category>/graph/graph.npz instead of the bundles' graphs")
+    p.add_argument("--family", action="store_true",
+                   help="measure coverage on the built-in families as the code makes them now (no graph)")
     p.add_argument("--categories", nargs="+", default=list(CATEGORIES), choices=CATEGORIES)
     p.add_argument("--views", type=int, default=6, help="renders per mesh, clean and photo-like each (default 6)")
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--no-fit", action="store_true",
                    help="skip the coverage fits (the slow part): the bundles' reconstructions alone")
+    p.add_argument("--fit-only", action="store_true", help="the coverage fits alone: no renders, no bundles")
     args = p.parse_args()
+    if args.no_fit and args.fit_only:
+        p.error("--no-fit and --fit-only exclude each other")
+    if args.family and args.graphs:
+        p.error("--family and --graphs exclude each other")
     meshes = read_sources(args.realcad, tuple(args.categories))
     if not meshes:
         raise SystemExit(f"{args.realcad}: no meshes of {', '.join(args.categories)} in SOURCES.md")
     roots = [args.models] + ([args.compare] if args.compare else [])
-    _STATE.update(views=args.views, roots=roots, graphs=args.graphs, fit=not args.no_fit)
     t0 = time.perf_counter()
+    # views 0 (--fit-only): no pictures, so no bundle runs; the roots still name the bundles' graphs
+    _STATE.update(views=0 if args.fit_only else args.views, roots=roots, graphs=args.graphs, fit=not args.no_fit)
+    if args.family:
+        _STATE["families"] = {c: built_in_family(c) for c in sorted({m.category for m in meshes})}
     jobs = list(enumerate(meshes))
     rows = []
     with mp.get_context("fork").Pool(args.workers) as pool:
@@ -320,7 +379,8 @@ def main() -> None:
             fitted = f"fit {row['fit']['after']:.4f}" if row["fit"] else "no fit"
             print(f"{row['category']:12s} {row['file']:40s} {fitted} ({row['seconds']} s)", file=sys.stderr)
     spreads = {c: family_spread(c) for c in sorted({r["category"] for r in rows})}
-    args.out.write_text(markdown(rows, roots, spreads, args.views, args.graphs))
+    shown = [] if args.fit_only else roots
+    args.out.write_text(markdown(rows, shown, spreads, 0 if args.fit_only else args.views, args.graphs, args.family))
     if args.json:
         args.json.write_text(json.dumps({"rows": rows, "family": spreads}, indent=1) + "\n")
     print(f"{len(rows)} meshes in {time.perf_counter() - t0:.0f} s -> {args.out}", file=sys.stderr)
