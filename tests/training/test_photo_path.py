@@ -204,6 +204,29 @@ def test_a_silhouette_photo_path_reads_the_outline_alone(tmp_path):
                                 photo_path.PhotoPathConfig(epochs=1, keep="first"))
 
 
+def test_a_wider_photo_encoder_starts_as_the_bundles_own_and_is_served_wide(tmp_path):
+    import onnx
+
+    from training.data.dataset import load_dataset
+    from training.evaluation.evaluate import OnnxBundle
+
+    config = photo_path.PhotoPathConfig(epochs=0, threads=1, encoder_channels=(16, 24))
+    out = photo_path.photo_bundle(S.tiny_bundle(), S.tiny_photo_data(), tmp_path, "0.0.4-wide", config,
+                                  evaluate=lambda b, d: json.loads((b / "manifest.json").read_text())["metrics"],
+                                  say=lambda _: None)
+    widths = [i.dims[0] for i in onnx.load(str(out / "photo_encoder.onnx")).graph.initializer
+              if i.name.endswith(".weight")]
+    assert widths == [16, 24, 32]
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["training"]["photo_path"]["config"]["encoder_channels"] == [16, 24]
+    # no epoch trained: the widened photo encoder answers as the bundle's own encoder does
+    test = load_dataset(S.tiny_photo_data()).test()
+    photo = np.ones(len(test), bool)
+    wide, narrow = OnnxBundle(out).infer(test.images, photo=photo), OnnxBundle(S.tiny_bundle()).infer(test.images)
+    assert np.allclose(wide["kappa"], narrow["kappa"], atol=1e-4)
+    assert np.allclose(wide["logits"], narrow["logits"], atol=1e-4)
+
+
 def test_the_command_writes_the_new_version_and_its_report_from_one_evaluation(tmp_path, capsys):
     from training.cli import main
 

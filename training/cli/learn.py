@@ -165,7 +165,8 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
 
     return _new_encoder_version(args, "photo-path", photo_bundle, PhotoPathConfig(
         epochs=args.epochs, batch_size=args.batch_size, lr=args.lr, mirror=not args.no_mirror, seed=args.seed,
-        threads=args.threads, regressor_weight=args.regressor_weight, input=args.input, keep=args.keep))
+        threads=args.threads, regressor_weight=args.regressor_weight, input=args.input, keep=args.keep,
+        encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None))
 
 
 def _report_options(parser: argparse.ArgumentParser) -> None:
@@ -259,6 +260,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                     help="what the photo encoder reads: the cut-out in grey (default) or its silhouette alone")
     ph.add_argument("--keep", choices=("best", "last"), default="best",
                     help="keep the epoch of lowest held-out loss (default; before training included) or the last")
+    ph.add_argument("--encoder-channels", type=int, nargs=2, default=None, metavar=("C1", "C2"),
+                    help="widen the photo encoder's first two convolutions to these (from the bundle's encoder, "
+                         "widened so that it starts as the same function; default: the bundle's widths)")
     ph.add_argument("--no-mirror", action="store_true", help="no mirror images in training")
     ph.add_argument("--seed", type=int, default=0)
     ph.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")

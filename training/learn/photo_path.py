@@ -9,7 +9,8 @@ already knows how each picture was cut out, and sends only those cut out from a 
 (GrabCut, a box, the client's mask, an alpha channel; ``service.bundle.CLEAN_METHODS``) through
 the photo encoder. Its clean-split figures are the bundle's by construction.
 
-The student starts as the bundle's encoder. It is fitted on the photo-like training pictures of a
+The student starts as the bundle's encoder, or that encoder widened so that it computes the same
+function (``encoder_channels``, ``nets.cae.widen_encoder``). It is fitted on the photo-like training pictures of a
 data set (``image2mesh data --photo F``, cut out by the service's GrabCut as a request would be)
 with the heads' own losses against the samples' true node and kappa: the bundle's classifier loss
 plus ``regressor_weight`` times the regressor's standardised MSE (the weights of the bundle's joint
@@ -41,6 +42,7 @@ from training.data.dataset import Dataset, load_dataset
 from training.data.write import eval_ids, settings_from_manifest
 from training.files import new_version, portable_path
 from training.learn.distill import student_from
+from training.learn.nets.cae import LATENT_SHAPE, widen_encoder
 from training.learn.nets.classifier import HIDDEN as CLASSIFIER_HIDDEN
 from training.learn.nets.classifier import IndexClassifier, build_classifier_loss
 from training.learn.nets.regressor import HIDDEN as REGRESSOR_HIDDEN
@@ -63,6 +65,10 @@ class PhotoPathConfig:
     #: the weights kept: those of the epoch of lowest held-out loss ("best", epoch 0 included) or
     #: the last epoch's ("last")
     keep: str = "best"
+    #: (c1, c2): the photo encoder's first two convolutions widened to these, starting from the
+    #: bundle's encoder widened so that it computes the same function (``nets.cae.widen_encoder``);
+    #: None: the bundle's widths
+    encoder_channels: tuple[int, int] | None = None
 
 
 INPUTS = ("grey", "silhouette")
@@ -264,6 +270,8 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
         heads = _Heads(*heads_from(bundle), loss,
                        config.regressor_weight if config.regressor_weight is not None else weights[2] / weights[1])
         student = student_from(bundle / "encoder.onnx")
+        if config.encoder_channels:
+            student = widen_encoder(student, (*config.encoder_channels, LATENT_SHAPE[0]), seed=config.seed)
         t_train = time.perf_counter()
         seen = [replace(d, images=encoder_input(d.images, config.input)) for d in (train, held_out)]
         log = train_photo_encoder(student, heads, *seen, config, say)

@@ -35,6 +35,33 @@ def test_a_wider_encoder_keeps_the_latent_and_the_decoder():
         build_cae((8, 16, 64))
 
 
+def test_a_widened_encoder_computes_the_same_function_and_its_copies_can_part():
+    from training.learn.nets.cae import widen_encoder
+
+    torch.manual_seed(0)
+    narrow = build_cae().encoder
+    with torch.no_grad():  # trained-looking weights: not PyTorch's small initial ones
+        for p in narrow.parameters():
+            p.mul_(3.0)
+    x = torch.rand((4, 1, 220, 220)) * 2 - 1
+    wide = widen_encoder(narrow, (20, 40, 32), seed=3)
+    assert [m.out_channels for m in wide.features if isinstance(m, torch.nn.Conv2d)] == [20, 40, 32]
+    want = narrow(x).detach()
+    assert want.abs().max() > 0.1
+    assert torch.allclose(wide(x), want, atol=1e-5 * float(want.abs().max()))
+    assert torch.equal(widen_encoder(narrow, (20, 40, 32), seed=3).features[2].weight, wide.features[2].weight)
+    # copies of one kernel get different gradients (their outgoing shares differ), so they can part
+    wide(x).square().sum().backward()
+    kernels, grad = wide.features[0].weight, wide.features[0].weight.grad
+    pairs = [(i, j) for i in range(8, 20) for j in range(8) if torch.equal(kernels[i], kernels[j])]
+    assert len(pairs) == 12  # every new kernel is a copy of an old one
+    assert all(not torch.allclose(grad[i], grad[j]) for i, j in pairs)
+    assert torch.equal(widen_encoder(narrow, (8, 16, 32)).features[0].weight, narrow.features[0].weight)
+    for bad in ((4, 16, 32), (8, 16, 64)):
+        with pytest.raises(ValueError, match="can widen to"):
+            widen_encoder(narrow, bad)
+
+
 def test_decoder_returns_to_220_in_tanh_range():
     cae = build_cae()
     z = torch.rand((2, 2048)) * 5

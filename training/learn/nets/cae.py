@@ -73,6 +73,42 @@ class ConvAutoencoder(nn.Module):
         return self.decoder(self.encoder(image))
 
 
+def widen_encoder(encoder: Encoder, channels: tuple[int, int, int], seed: int = 0) -> Encoder:
+    """``encoder`` with its first two convolutions widened to ``channels``, computing the same
+    function (Net2WiderNet, Chen et al. 2016): each new kernel is a copy of one of the old (every
+    old one kept, the rest drawn at random), and the next convolution's weights on the channels of
+    one old kernel are split among its copies in random shares that sum to one. ReLU is taken of
+    every copy alike, so the sum the next layer sees is unchanged; the random shares give the copies
+    different gradients, so training can move them apart. The latent (third convolution) keeps its
+    32 kernels."""
+    old = tuple(int(encoder.features[k].out_channels) for k in (0, 2, 4))
+    channels = tuple(int(c) for c in channels)
+    if channels[2] != old[2] or any(c < o for c, o in zip(channels, old, strict=True)):
+        raise ValueError(f"widen_encoder: {old} can widen to (c1 >= {old[0]}, c2 >= {old[1]}, {old[2]}), "
+                         f"got {channels}")
+    rng = torch.Generator().manual_seed(seed)
+    wide = Encoder(channels)
+    src = [encoder.features[k] for k in (0, 2, 4)]
+    dst = [wide.features[k] for k in (0, 2, 4)]
+    picks = []  # per widened layer: the old kernel each new one copies
+    for n_old, n_new in zip(old[:2], channels[:2], strict=True):
+        extra = torch.randint(0, n_old, (n_new - n_old,), generator=rng)
+        picks.append(torch.cat([torch.arange(n_old), extra]))
+    with torch.no_grad():
+        for layer in range(3):
+            w, b = src[layer].weight, src[layer].bias
+            if layer > 0:  # split the inputs from the copies of each old kernel
+                pick = picks[layer - 1]
+                share = torch.rand(len(pick), generator=rng) + 0.5
+                total = torch.zeros(int(pick.max()) + 1).index_add_(0, pick, share)
+                w = w[:, pick] * (share / total[pick]).reshape(1, -1, 1, 1)
+            if layer < 2:  # copy the kernels
+                w, b = w[picks[layer]], b[picks[layer]]
+            dst[layer].weight.copy_(w)
+            dst[layer].bias.copy_(b)
+    return wide
+
+
 def build_cae(channels: tuple[int, int, int] = PAPER_CHANNELS) -> ConvAutoencoder:
     """The paper's autoencoder (``channels``: its encoder's widths), PyTorch's default
     initialisation (seed torch before calling)."""
