@@ -19,7 +19,7 @@ With the training extras installed (``make venv``)::
 
     python benchmarks/realcad.py REALCAD --out COVERAGE.md [--models models] [--compare OLD_MODELS]
         [--graphs BUILD | --family] [--categories car bus] [--views 6] [--workers 2] [--json RESULTS.json]
-        [--no-fit | --fit-only]
+        [--no-fit | --fit-only] [--baseline EARLIER.json]
 
 ``--models`` and ``--compare`` are bundle roots (``<root>/<category>/<version>``); the newest bundle
 of each category is used; coverage is measured on ``--models``' graphs, or with ``--graphs ROOT``
@@ -28,7 +28,8 @@ on ``ROOT/<category>/graph/graph.npz`` (a ``build`` folder: a family not trained
 graph builder ingests it; no graph needed, so no ``family`` column). The markdown goes to
 ``--out`` (per category and per mesh, then a summary), the raw figures to ``--json``; ``--no-fit``
 skips the coverage fits (the slow part) and measures the bundles alone; ``--fit-only`` measures
-the coverage alone (no renders, no bundles).
+the coverage alone (no renders, no bundles); ``--baseline`` adds this run's coverage against an
+earlier run's ``--json`` (a family before and after a change, say).
 """
 from __future__ import annotations
 
@@ -333,6 +334,33 @@ def markdown(rows: list[dict], roots: list[Path], spreads: dict[str, float], vie
     return "\n".join(lines) + "\n"
 
 
+def coverage_change(rows: list[dict], baseline: list[dict], label: str) -> str:
+    """Markdown: the nearest-member fit of each real mesh in ``baseline`` (an earlier run's
+    ``--json`` rows, e.g. on the shipped graphs) against ``rows`` (this run's), per category and
+    per mesh. Only meshes fitted in both runs."""
+    before = {(r["category"], r["file"]): r["fit"] for r in baseline if r.get("fit")}
+    pairs = [(r, before[(r["category"], r["file"])]) for r in rows if r.get("fit") and (r["category"], r["file"])
+             in before]
+    lines = [f"## Coverage against {label}", "",
+             "Mean fit of the nearest member after the FFD (before it in brackets); better: meshes this run "
+             "covers closer than the baseline did.", "",
+             "| category | meshes | baseline | this run | change | better |", "|---|---|---|---|---|---|"]
+    for cat in [*sorted({r["category"] for r, _ in pairs}), "mean"]:
+        sel = [(r["fit"], b) for r, b in pairs if cat == "mean" or r["category"] == cat]
+        a, b = (float(np.mean([f["after"] for f in side])) for side in zip(*sel, strict=True))
+        ab, bb = (float(np.mean([f["before"] for f in side])) for side in zip(*sel, strict=True))
+        better = sum(f["after"] < g["after"] for f, g in sel)
+        name = f"**{cat}**" if cat == "mean" else cat
+        lines.append(f"| {name} | {len(sel)} | {b:.4f} ({bb:.4f}) | {a:.4f} ({ab:.4f}) | {100 * (a / b - 1):+.0f} % "
+                     f"| {better} of {len(sel)} |")
+    lines += ["", "| category | file | baseline: nearest, fit | this run: nearest, fit |", "|---|---|---|---|"]
+    for r, b in sorted(pairs, key=lambda rb: (rb[0]["category"], -rb[1]["after"])):
+        f = r["fit"]
+        lines.append(f"| {r['category']} | `{r['file']}` | {b['node']}, {b['before']:.4f} -> {b['after']:.4f} "
+                     f"| {f['node']}, {f['before']:.4f} -> {f['after']:.4f} |")
+    return "\n".join(lines) + "\n"
+
+
 def rewrite(json_path: Path, out: Path, views: int, graphs: Path | None) -> None:
     """The markdown again from a run's ``--json`` figures."""
     raw = json.loads(json_path.read_text())
@@ -357,6 +385,8 @@ def main() -> None:
     p.add_argument("--no-fit", action="store_true",
                    help="skip the coverage fits (the slow part): the bundles' reconstructions alone")
     p.add_argument("--fit-only", action="store_true", help="the coverage fits alone: no renders, no bundles")
+    p.add_argument("--baseline", type=Path, default=None, metavar="JSON",
+                   help="an earlier run's --json: the markdown ends with this run's coverage against it")
     args = p.parse_args()
     if args.no_fit and args.fit_only:
         p.error("--no-fit and --fit-only exclude each other")
@@ -380,7 +410,10 @@ def main() -> None:
             print(f"{row['category']:12s} {row['file']:40s} {fitted} ({row['seconds']} s)", file=sys.stderr)
     spreads = {c: family_spread(c) for c in sorted({r["category"] for r in rows})}
     shown = [] if args.fit_only else roots
-    args.out.write_text(markdown(rows, shown, spreads, 0 if args.fit_only else args.views, args.graphs, args.family))
+    text = markdown(rows, shown, spreads, 0 if args.fit_only else args.views, args.graphs, args.family)
+    if args.baseline and not args.no_fit:
+        text += "\n" + coverage_change(rows, json.loads(args.baseline.read_text())["rows"], f"`{args.baseline.name}`")
+    args.out.write_text(text)
     if args.json:
         args.json.write_text(json.dumps({"rows": rows, "family": spreads}, indent=1) + "\n")
     print(f"{len(rows)} meshes in {time.perf_counter() - t0:.0f} s -> {args.out}", file=sys.stderr)

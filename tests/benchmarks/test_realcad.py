@@ -55,3 +55,21 @@ def test_options_that_exclude_each_other(tmp_path: Path) -> None:
         done = subprocess.run([sys.executable, "benchmarks/realcad.py", str(tmp_path), "--out", str(tmp_path / "x.md"),
                                *flags], cwd=ROOT, capture_output=True, text=True, timeout=60)
         assert done.returncode == 2 and "exclude each other" in done.stderr
+
+
+def test_coverage_against_a_baseline_run() -> None:
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    import realcad
+
+    def row(category: str, file: str, node: str, before: float, after: float) -> dict:
+        return {"category": category, "file": file, "fit": {"node": node, "before": before, "after": after}}
+
+    baseline = [row("sofa", "a.obj", "sofa_01", 0.06, 0.02), row("sofa", "b.obj", "sofa_02", 0.05, 0.01),
+                row("car", "c.obj", "car_01", 0.04, 0.03)]
+    now = [row("sofa", "a.obj", "sofa_31", 0.05, 0.01), row("sofa", "b.obj", "sofa_02", 0.05, 0.012),
+           row("bus", "d.obj", "bus_01", 0.02, 0.01)]  # car not measured now, bus not in the baseline
+    text = realcad.coverage_change(now, baseline, "`old.json`")
+    assert "## Coverage against `old.json`" in text
+    assert "| sofa | 2 | 0.0150 (0.0550) | 0.0110 (0.0500) | -27 % | 1 of 2 |" in text
+    assert "| sofa | `a.obj` | sofa_01, 0.0600 -> 0.0200 | sofa_31, 0.0500 -> 0.0100 |" in text
+    assert "car" not in text and "bus" not in text
