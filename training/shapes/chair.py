@@ -1,4 +1,5 @@
-"""Procedural chairs: four-legged, dining, office, cantilever, armchair, bar stool, sled and club chairs.
+"""Procedural chairs: four-legged, dining, office, open and club armchairs, folding, monobloc, bentwood,
+lounge, cantilever (or sled) chairs and bar stools.
 
 Built in metres on the floor y = 0, the seat centred on X = 0 with its front edge towards -Z and
 the back at +Z. Parts are centred on X = 0 (seat, back, rails) or built at x > 0 and mirrored
@@ -13,14 +14,22 @@ the back at +Z. Parts are centred on X = 0 (seat, back, rails) or built at x > 0
   column with an optional shroud, contoured seat, winged back pad on a spine, optional T-arms and
   headrest.
 - cantilever: one bent steel tube per side (floor U, front bend, seat rail, back post) and a
-  floor crossbar; slab or padded seat and back.
+  floor crossbar, or a sled (each side one closed tube loop standing on a floor runner), with
+  optional arm loops; slab or padded seat and back.
 - armchair: open wooden armchair, upright or lounging: arm posts on the front legs or set back,
   open, panelled or spindled sides, padded or slatted back, loose seat cushion.
 - bar_stool: tall, round or square seat, a low back, and either four splayed legs through a
   footrest ring or a pedestal with a foot ring on spokes.
-- sled: each side one closed tube loop standing on a floor runner; optional arm loops.
-- club: upholstered club chair: block arms, seat cushion, thick back, optional back cushion and
-  wings, short legs or a plinth.
+- club: upholstered club chair: block arms, seat cushion, a thick back (a low modern one just over
+  the arms or a tall one), optional back cushion and wings, short legs or a plinth.
+- folding: an X in side view per side (front leg bending into the back post, rear leg crossing
+  it), cross rails between the feet, thin seat, curved back plate.
+- monobloc: moulded plastic stacking chair: thick seat, four broad splayed legs, a back shell
+  curved in plan with vertical slots, mostly arms on the front legs.
+- bentwood: café chair: round seat on a ring, splayed legs with a leg ring, the rear legs bent
+  on up into a hooped back, optional inner hoop.
+- lounge: low lounge chair between two closed bar side frames, a seat sloping back and a
+  leaning padded back.
 """
 from __future__ import annotations
 
@@ -46,8 +55,8 @@ from .parts import (
     union,
 )
 
-VARIANTS: tuple[str, ...] = ("four_leg", "dining", "office", "cantilever", "armchair", "bar_stool", "sled",
-                             "club")
+VARIANTS: tuple[str, ...] = ("four_leg", "dining", "office", "armchair", "club", "folding", "monobloc", "bentwood",
+                             "lounge", "cantilever", "bar_stool")
 
 #: segments of the corner spheres of upholstery and of round legs
 _SOFT = 24
@@ -197,7 +206,7 @@ def _four_leg_seat(rng: np.random.Generator) -> tuple[_Seat, str, list[Manifold]
     parts = [_cushion((0, h - t / 2, 0), (w, t, d), t * 0.45 if padded else 0.008)]
     inset = s / 2 + u(0.01, 0.03)
     S = _Seat(h, w, d, t, s, leg_style, padded, w / 2 - inset, -d / 2 + inset, d / 2 - inset, u(4.0, 14.0),
-              u(0.36, 0.5))
+              u(0.36, 0.56))
     return S, str(rng.choice(["flat", "curved", "padded"])), parts
 
 
@@ -250,7 +259,7 @@ def _straight_legs(rng: np.random.Generator, S: _Seat, parts: list[Manifold]) ->
 def _back_panel(rng: np.random.Generator, S: _Seat, back: str, xp: float, zp: float) -> Manifold:
     """A flat, curved or padded back panel between (or on) the posts at (xp, zp)."""
     u = rng.uniform
-    bh = u(0.16, 0.3) if back != "padded" else u(0.25, 0.4)
+    bh = u(0.16, 0.3) if back != "padded" else S.hb - u(0.02, 0.12)
     y_mid = S.h + S.hb - bh / 2
     z_mid = _back_at(y_mid, S.h, zp, S.tilt)
     bw = 2 * xp + (S.s if S.leg_style != "splayed" else u(0.06, 0.12))
@@ -495,12 +504,12 @@ def _club(rng: np.random.Generator) -> list[Manifold]:
     """An upholstered club chair: a base on legs or a plinth, a seat cushion between wide arms, a
     thick leaning back, optional back cushion and wings."""
     u = rng.uniform
-    w, d = u(0.7, 0.9), u(0.7, 0.85)
-    arm_w = u(0.1, 0.2)
-    y_arm = u(0.55, 0.68)
+    w, d = u(0.74, 0.98), u(0.72, 0.88)
+    arm_w = u(0.08, 0.2)
+    y_arm = u(0.5, 0.64)
     h = u(0.4, 0.46)
-    legs = rng.random() < 0.6
-    y0 = u(0.08, 0.16) if legs else 0.0
+    legs = rng.random() < 0.7
+    y0 = u(0.08, 0.2) if legs else 0.0
     parts = []
     if legs:
         x, z = w / 2 - 0.05, d / 2 - 0.05
@@ -514,7 +523,8 @@ def _club(rng: np.random.Generator) -> list[Manifold]:
     parts.append(mirrored(_cushion((w / 2 - arm_w / 2, (y0 + y_arm) / 2, 0), (arm_w, y_arm - y0, d),
                                    min(0.05, arm_w * 0.4))))
     tilt = u(8.0, 16.0)
-    bh = u(0.8, 0.98) - y0
+    # a low modern back just over the arms, or a tall traditional one
+    bh = (y_arm + u(0.03, 0.18) if rng.random() < 0.7 else u(0.8, 0.98)) - y0
     bt = u(0.14, 0.22)
     back = _cushion((0, 0, 0), (w, bh, bt), 0.05)
     parts.append(_tilted(back, tilt, (0, y0 + bh / 2, d / 2 - bt / 2 + 0.03)))
@@ -664,10 +674,176 @@ def _bar_stool(rng: np.random.Generator) -> list[Manifold]:
     return parts
 
 
+def _folding(rng: np.random.Generator) -> list[Manifold]:
+    """A folding chair: per side a front leg that bends at the seat into the back post and a rear
+    leg crossing it (an X in side view), low cross rails between the feet, a thin seat on side
+    rails and a curved back plate between the tops of the posts."""
+    u = rng.uniform
+    h, w, d = u(0.43, 0.47), u(0.38, 0.46), u(0.36, 0.42)
+    r = u(0.008, 0.012)
+    xs = w / 2 - r
+    t = u(0.02, 0.045)
+    y_rail = h - t - r * 0.5
+    z_cross = d / 2 - u(0.06, 0.12)  # where the front leg passes the seat rail
+    lean, tilt = u(22.0, 32.0), u(8.0, 18.0)
+    hb = u(0.36, 0.46)
+    z_foot_f = z_cross - y_rail * np.tan(np.radians(lean))
+    top = (xs, h + hb, _back_at(h + hb, y_rail, z_cross, tilt))
+    post = qhull_tube([(xs, r, z_foot_f), (xs, y_rail, z_cross), top], r, 12)
+    x_rear = xs - 1.5 * r  # the rear leg runs just inside the front one
+    z_rear_top = -d / 2 + u(0.06, 0.12)
+    z_foot_b = d / 2 + u(0.0, 0.06)
+    rear = qhull_tube([(x_rear, r, z_foot_b), (x_rear, y_rail, z_rear_top)], r, 12)
+    rail = qhull_tube([(xs, y_rail, -d / 2 + 0.01), (xs, y_rail, z_cross + 0.01)], r, 12)
+    parts = [mirrored(union([post, rear, rail]))]
+    y_low_f, y_low_b = u(0.06, 0.14), u(0.06, 0.14)
+    z_low_f = z_foot_f + (z_cross - z_foot_f) * y_low_f / y_rail
+    z_low_b = z_foot_b + (z_rear_top - z_foot_b) * y_low_b / y_rail
+    parts.append(cylinder_between((-xs, y_low_f, z_low_f), (xs, y_low_f, z_low_f), 0.9 * r, segments=12))
+    parts.append(cylinder_between((-x_rear, y_low_b, z_low_b), (x_rear, y_low_b, z_low_b), 0.9 * r, segments=12))
+    parts.append(_cushion((0, y_rail + r * 0.5 + t / 2, 0), (w + 0.01, t, d), min(0.012, t * 0.4)))
+    bh = u(0.12, 0.22)
+    y_b = h + hb - bh / 2 - 0.01
+    plate = _arc_band(u(0.4, 0.7), 2 * xs + 0.02, 0.02, bh, -bh / 2, xs, 14)
+    parts.append(_tilted(plate, tilt, (0, y_b, _back_at(y_b, y_rail, z_cross, tilt) + 0.005)))
+    return parts
+
+
+def _flat_post(p0: Point, p1: Point, size0: tuple[float, float], size1: tuple[float, float],
+               r: float = 0.008) -> Manifold:
+    """A moulded leg of rounded rectangular section, (sx, sz) ``size0`` at ``p0`` to ``size1`` at ``p1``."""
+    ends = []
+    for p, (sx, sz) in ((p0, size0), (p1, size1)):
+        xz = np.asarray(_rounded_rect(sx, sz, r, 4))
+        ends.append(np.column_stack([xz[:, 0] + p[0], np.full(len(xz), float(p[1])), xz[:, 1] + p[2]]))
+    return qhull_points(np.vstack(ends))
+
+
+def _monobloc(rng: np.random.Generator) -> list[Manifold]:
+    """A moulded plastic stacking chair (monobloc): a thick-rimmed seat on four broad splayed legs,
+    a tall back curved in plan with vertical slots, and (mostly) arms on the front legs."""
+    u = rng.uniform
+    h, w, d = u(0.4, 0.45), u(0.46, 0.56), u(0.42, 0.48)
+    t = u(0.04, 0.07)
+    parts = [_cushion((0, h - t / 2, 0), (w, t, d), 0.012)]
+    splay_x, splay_z = u(0.04, 0.08), u(0.05, 0.1)
+    xl = w / 2 - 0.035
+    arms = rng.random() < 0.75
+    y_arm = h + u(0.18, 0.24)
+    tilt, hb = u(10.0, 20.0), u(0.4, 0.5)
+    z0 = d / 2 - 0.02
+    for zl, sz in ((-d / 2 + 0.05, -splay_z), (d / 2 - 0.05, splay_z)):
+        leg = _flat_post((xl + splay_x, 0.0, zl + sz), (xl, h - t / 2, zl), (0.035, 0.045), (0.055, u(0.08, 0.12)))
+        parts.append(mirrored(leg))
+    if arms:
+        z_arm_back = _back_at(y_arm, h, z0, tilt)
+        support = _flat_post((xl, h - t / 2, -d / 2 + 0.05), (xl + 0.01, y_arm, -d / 2 + 0.06), (0.05, 0.07),
+                             (0.045, 0.05))
+        arm = qhull_rounded_box((xl + 0.01, y_arm + 0.01, (-d / 2 + z_arm_back) / 2),
+                                (u(0.05, 0.07), 0.025, z_arm_back + d / 2 + 0.04), 0.01, 8)
+        parts.append(mirrored(union([support, arm])))
+    # the back: a shell curved in plan, slotted between its rim and the seat
+    bh = hb
+    bw = w - u(0.0, 0.04)
+    shell = _arc_band(u(0.3, 0.45), bw, 0.025, bh, -bh / 2, xl, 16)
+    n = int(rng.integers(3, 7))
+    if rng.random() < 0.7:
+        slot_w = u(0.012, 0.025)
+        slot_h = bh - u(0.1, 0.16)
+        slots = [box((x, -0.02, 0.0), (slot_w, slot_h, 0.6)) for x in np.linspace(-bw * 0.3, bw * 0.3, n)]
+        shell = shell - union(slots)
+    y_mid = h + bh / 2 - 0.01
+    parts.append(_tilted(shell, tilt, (0, y_mid, _back_at(y_mid, h, z0, tilt))))
+    return parts
+
+
+def _bentwood(rng: np.random.Generator) -> list[Manifold]:
+    """A bentwood café chair: a round seat on a bent ring, four splayed round legs joined by a leg
+    ring; the rear legs run on up into a hooped back, with an optional inner hoop."""
+    u = rng.uniform
+    h, r_seat, t = u(0.44, 0.48), u(0.19, 0.23), u(0.025, 0.04)
+    r = u(0.01, 0.014)
+    parts = [_lathe([(r_seat - 0.01, h - t), (r_seat, h - t * 0.5), (r_seat - 0.005, h)], segments=36)]
+    y_under = h - t - 0.015
+    parts.append(_ring_y((0, y_under, 0), r_seat - 0.03, 0.018))
+    r_leg, splay = r_seat - 0.03, u(1.1, 1.25)
+    y_ring = u(0.16, 0.26)
+    a_front, a_back = np.radians(u(35.0, 45.0)), np.radians(u(125.0, 135.0))
+
+    def foot(a: float, y: float) -> tuple[float, float, float]:
+        """The leg at angle ``a`` (from -Z) at height ``y``."""
+        k = splay + (1.0 - splay) * y / y_under
+        return (r_leg * k * np.sin(a), y, -r_leg * k * np.cos(a))
+
+    parts.append(mirrored(cylinder_between(foot(a_front, 0.0), foot(a_front, y_under + 0.01), 0.8 * r, r,
+                                           segments=16)))
+    # rear leg and back post in one bent piece, then the hoop over the top
+    tilt, hb = u(6.0, 14.0), u(0.4, 0.5)
+    xp, zp = foot(a_back, y_under)[0], foot(a_back, y_under)[2]
+    x_wide = xp + u(0.03, 0.06)
+    y_hoop = h + hb - u(0.14, 0.2)
+    path = [foot(a_back, r), (xp, y_under, zp), (xp, h + 0.02, _back_at(h + 0.02, h, zp, tilt)),
+            (x_wide, y_hoop, _back_at(y_hoop, h, zp, tilt))]
+    for a in np.radians(np.linspace(15.0, 90.0, 6)):
+        y = y_hoop + (h + hb - y_hoop) * np.sin(a)
+        path.append((x_wide * np.cos(a), y, _back_at(y, h, zp, tilt)))
+    parts.append(mirrored(qhull_tube(path, r, 12)))
+    if rng.random() < 0.6:  # inner hoop, its feet on the posts at mid height
+        y0, y1 = h + u(0.1, 0.16), y_hoop - u(0.0, 0.05)
+        x_in, top_in = x_wide * u(0.55, 0.7), h + hb - u(0.04, 0.07)
+        x0 = xp + (x_wide - xp) * (y0 - h - 0.02) / (y_hoop - h - 0.02)  # on the post
+        inner = [(x0, y0, _back_at(y0, h, zp, tilt))]
+        for a in np.radians(np.linspace(0.0, 90.0, 6)):
+            y = y1 + (top_in - y1) * np.sin(a)
+            inner.append((x_in * np.cos(a), y, _back_at(y, h, zp, tilt)))
+        parts.append(mirrored(qhull_tube(inner, 0.8 * r, 12)))
+    k = splay + (1.0 - splay) * y_ring / y_under
+    parts.append(_ring_y((0, y_ring, 0), r_leg * k, 0.9 * r))
+    return parts
+
+
+def _lounge(rng: np.random.Generator) -> list[Manifold]:
+    """A low lounge chair between two closed side frames of bar (runner, front upright, arm rail,
+    rear upright): a seat sloping back and a leaning padded back on rails between the frames."""
+    u = rng.uniform
+    w, d = u(0.62, 0.8), u(0.72, 0.9)
+    r = u(0.012, 0.02)
+    xs = w / 2 - r
+    h = u(0.34, 0.42)  # the seat's front edge
+    y_arm = u(0.48, 0.6)
+    zf, zb = -d / 2 + r, d / 2 - r
+    bend = 0.05
+    loop = [(xs, r, zf + bend), (xs, r + bend, zf), (xs, y_arm - bend, zf), (xs, y_arm, zf + bend),
+            (xs, y_arm, zb - bend), (xs, y_arm - bend, zb), (xs, r + bend, zb), (xs, r, zb - bend), (xs, r, zf + bend)]
+    seat_t, seat_tilt = u(0.08, 0.14), u(4.0, 10.0)
+    seat_d = d - u(0.1, 0.2)
+    z_seat = -d / 2 + seat_d / 2 + 0.02
+    y_seat = h - seat_t / 2 - seat_d / 2 * np.sin(np.radians(seat_tilt))
+    tilt = u(20.0, 32.0)
+    z_seat_back = z_seat + seat_d / 2
+    y_rail_f = h - seat_t - 0.02
+    y_rail_b = y_seat - seat_t / 2 - seat_d / 2 * np.sin(np.radians(seat_tilt))
+    rails = qhull_tube([(xs, y_rail_f, zf), (xs, y_rail_b, z_seat_back)], r, 12)
+    parts = [mirrored(union([qhull_tube(loop, r, 12), rails]))]
+    parts.append(_tilted(_cushion((0, 0, 0), (2 * xs, seat_t, seat_d), seat_t * 0.4), seat_tilt,
+                         (0, y_seat, z_seat)))
+    bh, bt = u(0.38, 0.55), u(0.08, 0.14)
+    y_b0 = y_seat
+    y_mid = y_b0 + bh / 2 * np.cos(np.radians(tilt))
+    z0 = z_seat_back - bt / 2
+    back = _tilted(_cushion((0, 0, 0), (2 * xs, bh, bt), bt * 0.4), tilt, (0, y_mid, _back_at(y_mid, y_b0, z0, tilt)))
+    parts.append(back)
+    y_bar = min(y_arm - 0.02, y_b0 + 0.25)
+    z_bar = _back_at(y_bar, y_b0, z0, tilt) + bt / 2
+    parts.append(mirrored(qhull_tube([(xs, y_bar, z_bar), (xs, y_arm, min(zb, z_bar + 0.1))], r, 12)))
+    return parts
+
+
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One watertight, mirror-symmetric chair of ``variant`` (metres, +Y up, seat front towards -Z)."""
-    builders = {"four_leg": _four_leg, "dining": _dining, "office": _office, "bar_stool": _bar_stool,
-                "cantilever": lambda r: _tubular(r, sled=False), "sled": lambda r: _tubular(r, sled=True),
+    builders = {"folding": _folding, "monobloc": _monobloc, "bentwood": _bentwood, "lounge": _lounge,
+                "four_leg": _four_leg, "dining": _dining, "office": _office, "bar_stool": _bar_stool,
+                "cantilever": lambda r: _tubular(r, sled=r.random() < 0.4),
                 "armchair": lambda r: _armchair(r, club=False), "club": lambda r: _armchair(r, club=True)}
     if variant not in builders:
         raise ValueError(f"unknown chair variant {variant!r}; expected one of {', '.join(VARIANTS)}")
