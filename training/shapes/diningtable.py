@@ -1,12 +1,15 @@
-"""Dining tables: rectangular, long six-legged, round pedestal, oval, trestle and square tables.
+"""Dining tables: rectangular (four or, when long, six legs), round pedestal, frame-leg, square,
+bistro/bar, trestle and oval tables.
 
 Convention: the floor is y = 0, the top surface at the table height (0.72-0.78 m); a table's long
 side lies along X, so a diner sits at -Z facing +Z (the front is -Z). Tops are convex plans
 (rounded rectangle, circle, ellipse, stadium) given as ``plan(inset) -> (n, 2)`` outlines in the
 (x, z) plane and built as the convex hull of stacked rings, which gives square, bevelled or
 rounded edges for free. Legs are square, tapered (inner faces), turned (a revolved lathe profile
-under a square block) or splayed round; aprons and stretchers are optional. Everything is built
-in metres at x >= 0 (or centred on X = 0) and mirrored.
+under a square block), raked (square, tapered and splayed) or splayed round; aprons (deep ones
+with corner brackets) and stretchers are optional. Frame-leg tables stand on two end frames of
+square tube or two slab panels; bistro tables are small round or square tops on a single column,
+at cafe or bar height. Everything is built in metres at x >= 0 (or centred on X = 0) and mirrored.
 """
 from __future__ import annotations
 
@@ -19,7 +22,7 @@ import trimesh
 from .mesh_tools import refined_variant
 from .parts import CrossSection, Manifold, box, cylinder_between, extrude_profile_x, hull, union, with_mirrors
 
-VARIANTS: tuple[str, ...] = ("four_leg", "six_leg", "round_pedestal", "oval", "trestle", "square")
+VARIANTS: tuple[str, ...] = ("four_leg", "round_pedestal", "frame_leg", "square", "bistro", "trestle", "oval")
 
 Plan = Callable[[float], np.ndarray]
 
@@ -86,19 +89,22 @@ def _draw_top(rng: np.random.Generator, plan: Plan, height: float) -> tuple[Mani
 
 @dataclass(frozen=True)
 class LegStyle:
-    kind: str            # square | tapered | turned | splayed | round
+    kind: str            # square | tapered | turned | raked | splayed | round
     size: float          # side (or diameter) at the top
     foot: float          # size at the floor, as a fraction of ``size``
-    splay: float         # outward offset of the foot (splayed legs)
+    splay: float         # outward offset of the foot (splayed and raked legs)
     block: float         # height of the square block of a turned leg
     knots: np.ndarray    # turned profile: (k, 2) of (radius fraction, height fraction)
 
 
-LEG_KINDS = ("square", "tapered", "turned", "splayed", "round")
+LEG_KINDS = ("square", "tapered", "turned", "raked", "splayed", "round")
+#: how common each kind is among real tables: plain and tapered square legs most of all
+LEG_WEIGHTS = {"square": 0.27, "tapered": 0.25, "turned": 0.14, "raked": 0.14, "splayed": 0.1, "round": 0.1}
 
 
 def _draw_leg_style(rng: np.random.Generator, kinds: tuple[str, ...] = LEG_KINDS) -> LegStyle:
-    kind = str(rng.choice(kinds))
+    w = np.array([LEG_WEIGHTS[k] for k in kinds])
+    kind = str(rng.choice(kinds, p=w / w.sum()))
     size = rng.uniform(0.05, 0.085) if kind != "splayed" else rng.uniform(0.045, 0.065)
     vase = rng.uniform(0.4, 0.65)
     knots = np.array([
@@ -106,7 +112,8 @@ def _draw_leg_style(rng: np.random.Generator, kinds: tuple[str, ...] = LEG_KINDS
         [rng.uniform(0.5, 0.6), 0.12], [rng.uniform(0.75, 0.95), vase], [0.5, vase + 0.12],
         [rng.uniform(0.8, 1.0), vase + 0.17], [0.55, vase + 0.21], [0.55, 0.93], [0.95, 0.97], [0.95, 1.02],
     ])
-    return LegStyle(kind=kind, size=size, foot=rng.uniform(0.6, 0.8), splay=rng.uniform(0.04, 0.1),
+    splay = rng.uniform(0.04, 0.1) if kind != "raked" else rng.uniform(0.025, 0.06)
+    return LegStyle(kind=kind, size=size, foot=rng.uniform(0.6, 0.8), splay=splay,
                     block=rng.uniform(0.09, 0.14), knots=knots)
 
 
@@ -117,10 +124,14 @@ def _leg(st: LegStyle, x: float, z: float, sx: float, sz: float, y1: float):
     """
     s = st.size
     out = np.array([sx, sz], float)
-    if st.kind == "splayed":
+    if st.kind in ("splayed", "raked"):
         foot = np.array([x, z]) + out * st.splay
-        solid = cylinder_between((foot[0], 0.0, foot[1]), (x, y1, z), s * st.foot / 2, s / 2,
-                                 segments=LATHE_SEGMENTS)
+        if st.kind == "splayed":
+            solid = cylinder_between((foot[0], 0.0, foot[1]), (x, y1, z), s * st.foot / 2, s / 2,
+                                     segments=LATHE_SEGMENTS)
+        else:
+            b = s * st.foot
+            solid = hull([box((x, y1 - 0.01, z), (s, 0.02, s)), box((foot[0], 0.005, foot[1]), (b, 0.01, b))])
         return solid, lambda y: tuple(foot + (np.array([x, z]) - foot) * y / y1)
 
     def axis(y: float) -> tuple[float, float]:
@@ -141,9 +152,29 @@ def _leg(st: LegStyle, x: float, z: float, sx: float, sz: float, y1: float):
     return union([box((x, y1 - st.block / 2, z), (s, st.block, s)), _lathe(profile, x, z)]), axis
 
 
+def _brackets(x: float, lz: float, s: float, yb: float, zb: float, xb: float, at: float,
+              bl: float, bh: float) -> list[Manifold]:
+    """Triangular corner brackets under the aprons, beside the leg at (x, +-lz) of side ``s``.
+
+    The front/back boards lie at z = +-zb, the end board at x = xb, their undersides at ``yb``.
+    """
+    t = 0.8 * at  # slimmer than the boards: no coplanar faces
+    parts = []
+    for sz in (-1.0, 1.0):
+        xi = x - s / 2
+        parts.append(hull([box((xi - bl / 2 + 0.005, yb + 0.005, sz * zb), (bl + 0.01, 0.01, t)),
+                           box((xi, yb - bh, sz * zb), (0.01, 0.01, t))]))
+        zi = sz * (lz - s / 2)
+        parts.append(hull([box((xb, yb + 0.005, zi - sz * (bl / 2 - 0.005)), (t, 0.01, bl + 0.01)),
+                           box((xb, yb - bh, zi), (t, 0.01, 0.01))]))
+    return parts
+
+
 def _legs_and_frame(rng: np.random.Generator, st: LegStyle, xs: list[float], lz: float, y1: float,
-                    apron: bool, stretcher: str) -> tuple[list[Manifold], list[Manifold]]:
-    """Legs at (x, +-lz) for x in ``xs`` (x >= 0; x == 0 is a centre leg), aprons and stretchers.
+                    apron: bool, stretcher: str, apron_h: tuple[float, float] = (0.06, 0.12),
+                    brackets: bool = False) -> tuple[list[Manifold], list[Manifold]]:
+    """Legs at (x, +-lz) for x in ``xs`` (x >= 0; x == 0 is a centre leg), aprons (of a height in
+    ``apron_h``, optionally with corner ``brackets``) and stretchers.
 
     Returns (side parts at x > 0, parts centred on X = 0).
     """
@@ -157,7 +188,7 @@ def _legs_and_frame(rng: np.random.Generator, st: LegStyle, xs: list[float], lz:
     s = st.size
     xmax = max(xs)
     if apron:
-        ah, at = rng.uniform(0.06, 0.12), rng.uniform(0.018, 0.028)
+        ah, at = rng.uniform(*apron_h), rng.uniform(0.018, 0.028)
         back = rng.uniform(0.0, 0.012)
         yc = y1 - ah / 2 + 0.002
         inner = s / 2 - at / 2 - back
@@ -167,6 +198,10 @@ def _legs_and_frame(rng: np.random.Generator, st: LegStyle, xs: list[float], lz:
         for sz in (-1.0, 1.0):
             centre.append(box((0.0, yc, sz * (lz + inner)), (2 * xmax - 0.35 * s, ah, at)))
         side.append(box((xmax + inner, yc, 0.0), (at, ah, 2 * lz - 0.35 * s)))
+        if brackets and st.kind != "splayed":
+            bl = rng.uniform(0.06, 0.14)
+            side += _brackets(xmax, lz, s, y1 - ah + 0.002, lz + inner, xmax + inner, at,
+                              bl, rng.uniform(0.5, 0.9) * bl)
     if stretcher != "none":
         ys = rng.uniform(0.1, 0.22)
         w, h = rng.uniform(0.026, 0.036), rng.uniform(0.03, 0.045)
@@ -251,36 +286,45 @@ def _height(rng: np.random.Generator) -> float:
     return rng.uniform(0.72, 0.78)
 
 
-def _leg_table(rng: np.random.Generator, hx: float, hz: float, plan: Plan, n_pairs: int) -> Manifold:
+def _leg_table(rng: np.random.Generator, hx: float, hz: float, plan: Plan, n_pairs: int,
+               kinds: tuple[str, ...] = LEG_KINDS, deep_apron: bool = False) -> Manifold:
+    """Legs at the corners of a top (and a centre pair when ``n_pairs`` is 3). A ``deep_apron``
+    is a tall, always present apron with corner brackets (a Chinese or farmhouse square table)."""
     top, y1 = _draw_top(rng, plan, _height(rng))
-    st = _draw_leg_style(rng)
-    ox, oz = rng.uniform(0.02, 0.12), rng.uniform(0.02, 0.08)
-    if st.kind == "splayed":
+    st = _draw_leg_style(rng, kinds)
+    ox, oz = rng.uniform(0.0, 0.12), rng.uniform(0.0, 0.08)
+    if st.kind in ("splayed", "raked"):
         ox, oz = ox + st.splay, oz + st.splay
     lx, lz = hx - ox - st.size / 2, hz - oz - st.size / 2
     xs = [lx, 0.0] if n_pairs == 3 else [lx]
-    apron = st.kind in ("turned", "tapered") or rng.random() < 0.6
-    stretcher = str(rng.choice(["none", "h", "box"], p=[0.5, 0.25, 0.25]))
-    side, centre = _legs_and_frame(rng, st, xs, lz, y1, apron, stretcher)
+    stretcher = str(rng.choice(["none", "h", "box"], p=[0.6, 0.2, 0.2]))
+    if deep_apron:
+        side, centre = _legs_and_frame(rng, st, xs, lz, y1, True, stretcher, (0.1, 0.17), True)
+    else:
+        apron = st.kind in ("turned", "tapered") or rng.random() < 0.6
+        side, centre = _legs_and_frame(rng, st, xs, lz, y1, apron, stretcher)
     return union(with_mirrors(side, centre + [top]))
 
 
 def make_four_leg(rng: np.random.Generator) -> Manifold:
-    hx, hz = rng.uniform(0.6, 1.0), rng.uniform(0.38, 0.5)
+    """The common rectangular table, from a 1 m kitchen table to a 2.4 m one (long ones often
+    with a centre pair of legs); the plan from 1.2:1 to 2.4:1."""
+    hx = rng.uniform(0.5, 1.1)
+    hz = float(np.clip(hx / rng.uniform(1.3, 2.2), 0.33, 0.62))
     rc = rng.choice([0.005, rng.uniform(0.02, 0.15)])
-    return _leg_table(rng, hx, hz, _rounded_rect(hx, hz, rc), 2)
-
-
-def make_six_leg(rng: np.random.Generator) -> Manifold:
-    hx, hz = rng.uniform(1.1, 1.5), rng.uniform(0.42, 0.55)
-    rc = rng.choice([0.005, rng.uniform(0.02, 0.1)])
-    return _leg_table(rng, hx, hz, _rounded_rect(hx, hz, rc), 3)
+    n_pairs = 3 if hx > 1.0 and rng.random() < 0.6 else 2
+    deep = rng.random() < 0.2  # a farmhouse table's deep apron
+    kinds = ("square", "tapered", "turned", "raked") if deep else LEG_KINDS
+    return _leg_table(rng, hx, hz, _rounded_rect(hx, hz, rc), n_pairs, kinds, deep)
 
 
 def make_square(rng: np.random.Generator) -> Manifold:
-    h = rng.uniform(0.4, 0.55)
+    h = rng.uniform(0.45, 0.65)
     plan = _rounded_rect(h, h, rng.choice([0.005, rng.uniform(0.02, 0.12)]))
-    if rng.random() < 0.65:
+    drawn = rng.random()
+    if drawn < 0.4:
+        return _leg_table(rng, h, h, plan, 2, ("square", "tapered", "turned", "raked"), deep_apron=True)
+    if drawn < 0.75:
         return _leg_table(rng, h, h, plan, 2)
     top, y1 = _draw_top(rng, plan, _height(rng))
     feet = str(rng.choice(["cross", "4", "disc"]))
@@ -316,6 +360,67 @@ def make_oval(rng: np.random.Generator) -> Manifold:
         outer = _plan_prism(ring(0.0), y1 - ah, y1 + 0.003)
         centre.append(outer - _plan_prism(ring(at), y1 - ah - 0.01, y1 + 0.01))
     return union(with_mirrors(side, centre + [top]))
+
+
+def _end_frame(kind: str, fz: float, y1: float, w: float, t: float, x: float) -> Manifold:
+    """One end of a frame-leg table at x: a ``sled`` (closed loop standing on its floor bar), an
+    inverted ``u``, a ``trapezoid`` (feet wider than the top) of square tube ``w`` (along X ``t``)
+    or a solid ``panel``, spanning z in +-fz from the floor to above the top's underside y1."""
+    yt = y1 + 0.004
+    if kind == "panel":
+        return box((x, yt / 2, 0.0), (t, yt, 2 * fz))
+    if kind == "trapezoid":
+        k = 0.8 * fz
+        outer = [[-fz, 0.0], [fz, 0.0], [k, yt], [-k, yt]]
+        slope = (fz - k) / yt
+        dz = w * np.hypot(1.0, slope)  # horizontal inset of the slanted posts' inner faces
+        inner = [[-fz + dz + slope * w, w], [fz - dz - slope * w, w],
+                 [k - dz + slope * w, yt - w], [-k + dz - slope * w, yt - w]]
+    else:
+        outer = [[-fz, 0.0], [fz, 0.0], [fz, yt], [-fz, yt]]
+        y0 = w if kind == "sled" else -0.05
+        inner = [[-fz + w, y0], [fz - w, y0], [fz - w, yt - w], [-fz + w, yt - w]]
+    return extrude_profile_x(outer, t, x) - extrude_profile_x(inner, t + 0.02, x)
+
+
+def make_frame_leg(rng: np.random.Generator) -> Manifold:
+    """A modern rectangular table on two end frames (sled, inverted U or trapezoid of square
+    tube) or two slab panels, often with a rail under each long edge."""
+    hx = rng.uniform(0.6, 1.1)
+    hz = float(np.clip(hx / rng.uniform(1.6, 2.4), 0.3, 0.55))
+    rc = rng.choice([0.004, rng.uniform(0.01, 0.05)])
+    plan = _rounded_rect(hx, hz, rc)
+    t_top = rng.uniform(0.018, 0.04) if rng.random() < 0.6 else rng.uniform(0.05, 0.08)
+    height = _height(rng)
+    top, y1 = _top(plan, height, t_top, str(rng.choice(["square", "bevel"]))), height - t_top
+    kind = str(rng.choice(["sled", "u", "trapezoid", "panel"], p=[0.4, 0.25, 0.2, 0.15]))
+    w = rng.uniform(0.03, 0.06)
+    t = rng.uniform(0.03, 0.06) if kind != "panel" else rng.uniform(0.04, 0.09)
+    x = hx - rng.uniform(0.01, 0.12) - t / 2
+    fz = hz - rng.uniform(0.01, 0.05)
+    side = [_end_frame(kind, fz, y1, w, t, x)]
+    centre = [top]
+    if rng.random() < 0.6:  # rails under the long edges, ending inside the frames
+        rh, rt = rng.uniform(0.03, 0.08), rng.uniform(0.02, 0.04)
+        edge = 0.8 * fz if kind == "trapezoid" else fz  # half-width of the frames' tops
+        rz = edge - (w / 2 if kind != "panel" else rt / 2 + 0.01) - 0.004
+        for sz in (-1.0, 1.0):
+            centre.append(box((0.0, y1 - rh / 2 + 0.002, sz * rz), (2 * x + 0.4 * t, rh, rt)))
+    return union(with_mirrors(side, centre))
+
+
+def make_bistro(rng: np.random.Generator) -> Manifold:
+    """A small cafe or bar table: a round (or square) top 0.6-0.9 m across on one column with
+    three or four feet, a cross or a disc base, at cafe (0.72-0.76 m) or bar (0.95-1.08 m) height."""
+    r = rng.uniform(0.3, 0.45)
+    plan = _ellipse(r, r, 48) if rng.random() < 0.7 else _rounded_rect(r, r, rng.uniform(0.005, 0.06))
+    height = rng.uniform(0.72, 0.76) if rng.random() < 0.5 else rng.uniform(0.95, 1.08)
+    t = rng.uniform(0.02, 0.045)
+    top, y1 = _top(plan, height, t, str(rng.choice(["square", "bevel", "round"]))), height - t
+    drawn = str(rng.choice(["3", "4", "disc", "cross"], p=[0.4, 0.25, 0.25, 0.1]))
+    feet: int | str = int(drawn) if drawn.isdigit() else drawn
+    span = rng.uniform(0.75, 1.0) * r if feet != "disc" else rng.uniform(0.55, 0.8) * r
+    return union([top] + _pedestal(rng, y1, span, feet))
 
 
 def _plan_prism(outline_xz: np.ndarray, y0: float, y1: float) -> Manifold:
@@ -366,8 +471,8 @@ def make_trestle(rng: np.random.Generator) -> Manifold:
     return union(with_mirrors(side, centre))
 
 
-_MAKERS = {"four_leg": make_four_leg, "six_leg": make_six_leg, "round_pedestal": make_round_pedestal,
-           "oval": make_oval, "trestle": make_trestle, "square": make_square}
+_MAKERS = {"four_leg": make_four_leg, "round_pedestal": make_round_pedestal, "frame_leg": make_frame_leg,
+           "square": make_square, "bistro": make_bistro, "trestle": make_trestle, "oval": make_oval}
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
