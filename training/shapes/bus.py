@@ -1,17 +1,18 @@
-"""Procedural buses: city, double-decker, coach, minibus, articulated and school buses.
+"""Procedural buses: city, coach, electric, double-decker, school, minibus and articulated buses.
 
 A bus is drawn in metres with its front at z = 0 and its tail at z = L (front towards -Z), the
 ground at y = 0 and the body centred on X = 0. Each body section is a side profile (flat,
 raked, snouted or bonneted front; rounded roof ends) extruded across the width and intersected
 with a front section (rounded roof corners) and a plan outline (rounded corners). Into it are
 recessed one or two window bands split by pillars, doors, windscreens, a destination display,
-headlamps and, per type, luggage bays or rub rails. Wheels are single at the front and twinned on
-driven axles, sit in arch pockets and touch y = 0; axles run through the body so the model is one
-connected solid. An articulated bus is two sections joined by a ribbed bellows, with three axles
-(now and then three sections and four axles).
+headlamps and, per type, luggage bays or rub rails; an electric bus carries its roof batteries under
+side fairings flush with the flanks. Wheels are single at the front and twinned on driven axles
+(a school bus's front axle sits under its bonnet), sit in arch pockets and touch y = 0; axles run
+through the body so the model is one connected solid. An articulated bus is two sections joined by
+a ribbed bellows, with three axles (now and then three sections and four axles).
 
 The sub-types differ in deck count, front shape, axle count, wheel layout, door and window
-layout and optional parts (roof pods, mirrors on stalks, open top, bonnet), not only in scale.
+layout and optional parts (roof pods and fairings, mirrors on stalks, open top, bonnet), not only in scale.
 """
 from __future__ import annotations
 
@@ -41,7 +42,8 @@ from .parts import (
     union,
 )
 
-VARIANTS: tuple[str, ...] = ("city", "double_decker", "coach", "minibus", "articulated", "school")
+#: most-seen first: ``generate`` cycles the variants over a fixed count, so the first ones get a model more
+VARIANTS: tuple[str, ...] = ("city", "coach", "electric", "double_decker", "school", "minibus", "articulated")
 
 #: tilt of recessed glass (run per rise): deeper at the bottom, so under the renderer's headlight
 #: the panes come out darker than the panels around them
@@ -76,6 +78,9 @@ class BusSpec:
     display: tuple[float, float] | None = None  # destination display (y0, y1) above the screen
     rear_screen: tuple[float, float] | None = None
     pods: list[tuple[float, float, float, float]] = field(default_factory=list)  # (z0, z1, width, height)
+    #: roof side fairings (z0, z1, width of each, height), flush with the flanks: the covers over an
+    #: electric bus's roof batteries, with a trough between them
+    fairings: list[tuple[float, float, float, float]] = field(default_factory=list)
     nose: float = 0.0  # bonnet height (snout / hood)
     bonnet: float = 0.0  # bonnet length (snout / hood)
     ears: bool = True  # mirrors on stalks from the roof corners (else door mirrors)
@@ -337,6 +342,9 @@ def _fittings(s: BusSpec) -> list[Manifold]:
     out = []
     for z0, z1, w, h in s.pods:
         out.append(rounded_box([0, H + h / 2 - 0.05, (z0 + z1) / 2], [w, h + 0.05, z1 - z0], 0.1, 6))
+    for z0, z1, w, h in s.fairings:
+        x = hw - 0.03 - w / 2
+        out.append(mirrored(rounded_box([x, H + h / 2 - 0.08, (z0 + z1) / 2], [w, h + 0.08, z1 - z0], 0.1, 6)))
     stalk = max(0.05, 0.0045 * s.length)
     if s.ears:
         # anchored above the window band and door tops, the head hanging clear of the front face:
@@ -431,6 +439,35 @@ def _city(rng: np.random.Generator) -> BusSpec:
                    screens=[(_u(rng, 0.75, 1.0), y1 - 0.05)], display=(y1 + 0.08, H - 0.12), sections=[(0.0, L)],
                    doors=doors, rear_screen=(H - _u(rng, 0.9, 1.3), H - 0.35) if rng.random() < 0.6 else None,
                    pods=_pods(rng, 1.5, L - 1.0, W, int(rng.integers(0, 3))), lamp_y=_u(rng, 0.5, 0.7))
+
+
+def _electric(rng: np.random.Generator) -> BusSpec:
+    """A battery-electric low-floor city bus: deep glazing, a large windscreen and the roof batteries
+    under side fairings that run most of the length, now and then with a cooling unit between them."""
+    L = _u(rng, 10.5, 12.8)
+    W, H, R = _u(rng, 2.5, 2.55), _u(rng, 2.8, 3.0), _u(rng, 0.46, 0.5)
+    fo, ro = _u(rng, 2.5, 2.8), _u(rng, 2.6, 3.4)
+    y0, y1 = _u(rng, 0.95, 1.15), H - _u(rng, 0.3, 0.42)
+    doors = [(0.35, 0.35 + _u(rng, 1.1, 1.3))]
+    mid = fo + R + 0.4 + _u(rng, 0.8, 2.2)
+    doors.append((mid, mid + _u(rng, 1.1, 1.3)))
+    if rng.random() < 0.5:
+        back = L - ro - R - 0.5 - 1.2
+        if back - (mid + 1.3) > 1.5:
+            doors.append((back, back + 1.2))
+    fz0, fz1 = _u(rng, 0.4, 0.2 * L), L - _u(rng, 0.3, 1.0)
+    fw, fh = _u(rng, 0.2, 0.32) * W, _u(rng, 0.25, 0.4)
+    pods = []
+    if rng.random() < 0.4:
+        zc = _u(rng, fz0 + 1.2, fz1 - 1.2)
+        pods.append((zc - 0.9, zc + 0.9, W - 2 * fw - 0.3, fh * _u(rng, 0.5, 0.8)))
+    return BusSpec(length=L, width=W, height=H, floor=_u(rng, 0.22, 0.3), tyre_r=R, tyre_w=_u(rng, 0.28, 0.32),
+                   axles=[fo, L - ro], dual=[False, True], front="flat", rake=_u(rng, 0.1, 0.4),
+                   end_r=_u(rng, 0.2, 0.4), roof_r=_u(rng, 0.1, 0.25), bands=[(y0, y1)], pitch=_u(rng, 1.2, 1.9),
+                   pillar=_u(rng, 0.08, 0.16), screens=[(_u(rng, 0.6, 0.85), y1 - 0.05)],
+                   display=(y1 + 0.08, H - 0.12), sections=[(0.0, L)], doors=doors,
+                   rear_screen=(H - _u(rng, 0.9, 1.3), H - 0.35) if rng.random() < 0.5 else None,
+                   pods=pods, fairings=[(fz0, fz1, fw, fh)], lamp_y=_u(rng, 0.5, 0.7))
 
 
 def _double_decker(rng: np.random.Generator) -> BusSpec:
@@ -540,24 +577,25 @@ def _articulated(rng: np.random.Generator) -> BusSpec:
 
 
 def _school(rng: np.random.Generator) -> BusSpec:
-    bonnet = _u(rng, 1.3, 1.7)
+    bonnet = _u(rng, 1.4, 1.9)
     L, W = bonnet + _u(rng, 8.0, 10.5), _u(rng, 2.35, 2.5)
     H, R = _u(rng, 3.0, 3.25), _u(rng, 0.48, 0.52)
-    fo = bonnet + _u(rng, 0.1, 0.4)
-    ro = _u(rng, 2.2, 3.0)
+    fo = bonnet * _u(rng, 0.5, 0.65)  # a conventional: the front axle under the bonnet
+    ro = L * _u(rng, 0.26, 0.33)  # and a long rear overhang behind the drive axle
     y0, y1 = _u(rng, 1.5, 1.7), _u(rng, 2.3, 2.5)
     door = bonnet + 0.15
+    nose = _u(rng, 1.3, 1.5)
     return BusSpec(length=L, width=W, height=H, floor=_u(rng, 0.4, 0.48), tyre_r=R, tyre_w=_u(rng, 0.26, 0.3),
                    axles=[fo, L - ro], dual=[False, True], front="hood", rake=_u(rng, 0.0, 0.08),
                    end_r=_u(rng, 0.1, 0.25), roof_r=_u(rng, 0.3, 0.5), bands=[(y0, y1)], pitch=_u(rng, 0.75, 0.95),
-                   pillar=_u(rng, 0.1, 0.14), screens=[(y0 - _u(rng, 0.0, 0.2), y1)], display=None,
-                   sections=[(bonnet, L)], doors=[(door, door + _u(rng, 0.8, 0.95))], nose=_u(rng, 1.1, 1.3),
+                   pillar=_u(rng, 0.1, 0.14), screens=[(max(y0 - _u(rng, 0.0, 0.2), nose + 0.3), y1)], display=None,
+                   sections=[(bonnet, L)], doors=[(door, door + _u(rng, 0.8, 0.95))], nose=nose,
                    bonnet=bonnet, ears=False, rear_screen=(y0, y1), rub_rails=[_u(rng, 0.8, 0.95), _u(rng, 1.25, 1.4)],
                    lamp_y=0.9)
 
 
-_SAMPLERS = {"city": _city, "double_decker": _double_decker, "coach": _coach, "minibus": _minibus,
-             "articulated": _articulated, "school": _school}
+_SAMPLERS = {"city": _city, "coach": _coach, "electric": _electric, "double_decker": _double_decker, "school": _school,
+             "minibus": _minibus, "articulated": _articulated}
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
