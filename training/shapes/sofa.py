@@ -1,4 +1,5 @@
-"""Sofas: two- and three-seaters, U-shaped sectional, armless, chaise longue and loveseat.
+"""Sofas: two- and three-seaters, the modern low-armed sofa on tall thin legs, U-shaped sectional,
+loveseat, wood-framed settee with open arms, curved (crescent) sofa, armless and chaise longue.
 
 Convention: the floor is y = 0, the seats span X, the seat front faces -Z and the back is at +Z.
 A sofa is a base frame on legs (or a plinth), a back frame, two arms and loose cushions: seat
@@ -6,7 +7,8 @@ cushions side by side with small gaps and rounded edges, back cushions leaning a
 Mirror symmetry across X = 0 is kept by building the right half (x > 0) and mirroring it, with
 odd cushions centred on X = 0. An L-shaped corner sofa is not symmetric, so the sectional is a
 U-ish one: a straight sofa with a chaise extension at *both* ends reaching forward (-Z). The chaise
-longue is the symmetric lounger: one long seat along Z with a reclined back at its +Z end.
+longue is the symmetric lounger: one long seat along Z with a reclined back at its +Z end. The
+curved sofa is a ring sector about a centre in front of it, its back on the outer rim.
 """
 from __future__ import annotations
 
@@ -24,6 +26,7 @@ from .parts import (
     ellipsoid,
     extrude_profile_x,
     hull,
+    prism_y,
     rounded_box,
     section,
     tube_path,
@@ -31,10 +34,11 @@ from .parts import (
     with_mirrors,
 )
 
-VARIANTS: tuple[str, ...] = ("two_seat", "three_seat", "sectional", "armless", "chaise_longue", "loveseat")
+VARIANTS: tuple[str, ...] = ("three_seat", "modern", "sectional", "two_seat", "loveseat", "wood_frame", "curved",
+                             "armless", "chaise_longue")
 
 ARMS = ("square", "track", "rolled", "sloped")
-LEGS = ("none", "block", "tapered", "bun", "sled")
+LEGS = ("none", "block", "tapered", "bun", "sled", "pin")
 #: a model with fewer vertices gets its long edges split (so that an FFD bends its flat panels)
 MIN_VERTICES = 1800
 
@@ -64,7 +68,7 @@ def _draw_frame(rng: np.random.Generator, inner: float, arm: str | None = None, 
                 legs: str | None = None) -> Frame:
     legs = str(rng.choice(LEGS)) if legs is None else legs
     leg_h = {"none": 0.0, "block": rng.uniform(0.04, 0.1), "tapered": rng.uniform(0.12, 0.2),
-             "bun": rng.uniform(0.06, 0.1), "sled": rng.uniform(0.1, 0.17)}[legs]
+             "bun": rng.uniform(0.06, 0.1), "sled": rng.uniform(0.1, 0.17), "pin": rng.uniform(0.12, 0.22)}[legs]
     seat_h = rng.uniform(0.4, 0.47)
     cushion = min(rng.uniform(0.1, 0.18), seat_h - leg_h - 0.12)
     high = rng.random() < 0.5 if high is None else high
@@ -160,8 +164,8 @@ def _legs(rng: np.random.Generator, fr: Frame, spots: list[tuple[float, float]])
             rod = tube_path([(x, h + 0.01, z0), (x, r, z0 + 0.06), (x, r, z1 - 0.06), (x, h + 0.01, z1)], r)
             (centre if x == 0 else side).append(rod)
         return side, centre
-    size = rng.uniform(0.05, 0.08)
-    splay = rng.uniform(0.0, 0.04)
+    size = rng.uniform(0.05, 0.08) if fr.legs != "pin" else rng.uniform(0.035, 0.05)
+    splay = rng.uniform(0.0, 0.04) if fr.legs != "pin" else rng.uniform(0.0, 0.09)
     for x, z in spots:
         if fr.legs == "block":
             leg = box((x, h / 2, z), (size, h, size))
@@ -193,13 +197,14 @@ def _seat_cushions(rng: np.random.Generator, fr: Frame, widths: list[float], z0s
 
 
 def _back_cushions(rng: np.random.Generator, fr: Frame, n: int, width: float,
-                   tight: bool = False, hump: float = 0.0) -> tuple[list, list]:
+                   tight: bool = False, hump: float = 0.0, top: float | None = None) -> tuple[list, list]:
     """``n`` cushions leaning against the back frame, tilted back by a few degrees; ``tight``:
-    one thin upholstered pad instead. Under a camel back (``hump`` > 0) they stay below its ends."""
+    one thin upholstered pad instead. Under a camel back (``hump`` > 0) they stay below its ends;
+    ``top``: their top, well above a low back frame (the modern sofa's loose back cushions)."""
     gap, r = rng.uniform(0.008, 0.02), rng.uniform(0.03, 0.06)
     t = rng.uniform(0.06, 0.09) if tight else rng.uniform(0.14, 0.22)
     above = rng.uniform(-0.05, -0.02) if tight or hump > 0 else rng.uniform(-0.03, 0.04)
-    h = fr.back_h - hump - fr.seat_h + above
+    h = fr.back_h - hump - fr.seat_h + above if top is None else top - fr.seat_h
     # leaning back, but with the top still inside the back frame
     tilt = min(rng.uniform(6.0, 14.0), float(np.degrees(np.arcsin(min(1.0, (fr.back_t - 0.05) / h)))))
     zb = fr.depth / 2 - fr.back_t  # front face of the back frame
@@ -219,10 +224,17 @@ def _back_cushions(rng: np.random.Generator, fr: Frame, n: int, width: float,
 # -------------------------------------------------------------------------------------- sofas
 
 def _sofa(rng: np.random.Generator, n: int, cw: float, arm: str | None = None,
-          back: str | None = None, legs: str | None = None) -> Manifold:
-    """A straight sofa of ``n`` seats of width ``cw``."""
+          back: str | None = None, legs: str | None = None, low: bool = False) -> Manifold:
+    """A straight sofa of ``n`` seats of width ``cw``; ``low``: the modern one, a low back frame
+    about as high as the low arms, with loose back cushions rising well above it."""
     back = str(rng.choice(["straight", "straight", "camel", "tight"])) if back is None else back
     fr = _draw_frame(rng, n * cw, arm=arm, legs=legs, high=True if back == "camel" else None)
+    cushion_top = None
+    if low:
+        arm_h = fr.seat_h + rng.uniform(0.1, 0.2)
+        cushion_top = rng.uniform(0.72, 0.86)
+        fr = replace(fr, depth=rng.uniform(0.86, 1.04), arm_h=arm_h, back_t=rng.uniform(0.14, 0.22),
+                     back_h=min(arm_h + rng.uniform(-0.02, 0.1), cushion_top - 0.1))
     d = fr.depth
     has_arms = fr.arm != "none"
     bw = fr.inner + (fr.arm_w if has_arms else 0.0)
@@ -237,12 +249,12 @@ def _sofa(rng: np.random.Generator, n: int, cw: float, arm: str | None = None,
     parts_side += s
     parts_centre += c
     nb = 1 if back == "tight" else n if rng.random() < 0.75 else max(1, n - 1)
-    s, c = _back_cushions(rng, fr, nb, fr.inner, tight=back == "tight", hump=hump)
+    s, c = _back_cushions(rng, fr, nb, fr.inner, tight=back == "tight", hump=hump, top=cushion_top)
     parts_side += s
     parts_centre += c
     half_w = fr.inner / 2 + (fr.arm_w if has_arms else 0.0)
     inset = 0.06 if fr.legs != "sled" else 0.1
-    xs = [half_w - inset] + ([0.0] if n >= 3 and fr.legs != "sled" else [])
+    xs = [half_w - inset] + ([0.0] if n >= 3 and fr.legs not in ("sled", "pin") else [])
     s, c = _legs(rng, fr, [(x, z) for x in xs for z in (-d / 2 + inset, d / 2 - inset)])
     return union(with_mirrors(parts_side + s, parts_centre + c))
 
@@ -253,6 +265,15 @@ def make_two_seat(rng: np.random.Generator) -> Manifold:
 
 def make_three_seat(rng: np.random.Generator) -> Manifold:
     return _sofa(rng, 3, rng.uniform(0.58, 0.72))
+
+
+def make_modern(rng: np.random.Generator) -> Manifold:
+    """The contemporary two- or three-seater: thin low arms, a deep seat, loose back cushions over
+    a low back frame, tall thin (often splayed) legs."""
+    arm = str(rng.choice(["track", "track", "square"]))
+    legs = str(rng.choice(["pin", "pin", "tapered", "block"]))
+    n = int(rng.choice([2, 3, 3]))
+    return _sofa(rng, n, rng.uniform(0.6, 0.75), arm=arm, back="straight", legs=legs, low=True)
 
 
 def make_armless(rng: np.random.Generator) -> Manifold:
@@ -270,9 +291,15 @@ def make_loveseat(rng: np.random.Generator) -> Manifold:
 def make_sectional(rng: np.random.Generator) -> Manifold:
     """A straight sofa with a chaise extension reaching forward at both ends (a symmetric U)."""
     n, cw = int(rng.choice([1, 2, 3])), rng.uniform(0.6, 0.72)
-    ce, ext = rng.uniform(0.65, 0.85), rng.uniform(0.5, 0.85)
+    ce, ext = rng.uniform(0.65, 0.9), rng.uniform(0.5, 1.3)  # a corner sofa's return is often long
     arm = str(rng.choice(["square", "track", "none"]))
     fr = _draw_frame(rng, n * cw + 2 * ce, arm=arm, legs=str(rng.choice(["none", "block", "tapered"])))
+    top = None
+    if rng.random() < 0.5:  # the low lounge kind: a low back frame, loose cushions above it
+        top = rng.uniform(0.66, 0.82)
+        arm_h = fr.seat_h + rng.uniform(0.08, 0.18)
+        fr = replace(fr, arm_h=arm_h, back_h=min(arm_h + rng.uniform(0.0, 0.1), top - 0.1),
+                     back_t=max(fr.back_t, 0.15))
     d = fr.depth
     zf = -d / 2 - ext  # front of the chaise ends
     has_arms = fr.arm != "none"
@@ -288,7 +315,7 @@ def make_sectional(rng: np.random.Generator) -> Manifold:
     s, c = _seat_cushions(rng, fr, widths, z0s, z1)
     side += s
     centre += c
-    s, c = _back_cushions(rng, fr, n + 2, fr.inner)
+    s, c = _back_cushions(rng, fr, n + 2, fr.inner, top=top)
     side += s
     centre += c
     half_w = fr.inner / 2 + fr.arm_w
@@ -342,8 +369,113 @@ def make_chaise_longue(rng: np.random.Generator) -> Manifold:
     return union(with_mirrors(side + s, parts + c))
 
 
-_MAKERS = {"two_seat": make_two_seat, "three_seat": make_three_seat, "sectional": make_sectional,
-           "armless": make_armless, "chaise_longue": make_chaise_longue, "loveseat": make_loveseat}
+def make_wood_frame(rng: np.random.Generator) -> Manifold:
+    """A settee on an exposed wooden frame: corner posts that rise into open arms (a plank on the
+    front and back posts, spindles or nothing under it), a slab under loose seat cushions and an
+    upholstered back pad (straight or camel topped) between the raked back posts."""
+    n, cw = int(rng.choice([2, 2, 3])), rng.uniform(0.55, 0.68)
+    inner, d = n * cw, rng.uniform(0.7, 0.88)
+    p = rng.uniform(0.04, 0.06)                          # square posts
+    leg_h = rng.uniform(0.18, 0.3)                       # underside of the seat rails
+    seat_base = leg_h + rng.uniform(0.05, 0.09)
+    seat_h = seat_base + rng.uniform(0.09, 0.15)
+    arm_h = seat_h + rng.uniform(0.17, 0.26)
+    back_h = rng.uniform(0.82, 1.0)
+    rake = rng.uniform(0.0, 0.12)                        # the back posts' lean at the top
+    fr = Frame(inner=inner, depth=d, legs="block", leg_h=leg_h, seat_base=seat_base, seat_h=seat_h,
+               back_h=back_h, back_t=0.1, arm="none", arm_w=0.0, arm_h=arm_h)
+    xp, zf, zb = inner / 2 + p / 2, -d / 2 + p / 2, d / 2 - p / 2
+    pt = rng.uniform(0.025, 0.04)                        # armrest plank
+    pw = rng.uniform(1.0, 1.8) * p
+    side = [box((xp, (arm_h - pt / 2) / 2, zf), (p, arm_h - pt / 2, p)),
+            hull([box((xp, 0.01, zb), (p, 0.02, p)), box((xp, back_h - 0.01, zb + rake), (p, 0.02, p))]),
+            _cushion(xp - p / 2 - 0.004, xp + pw - p / 2 - 0.004, arm_h - pt, arm_h,
+                     zf - rng.uniform(0.01, 0.06), zb + rake * arm_h / back_h, 0.3 * pt)]
+    rails = rng.uniform(0.03, 0.05)  # side and front rails under the slab, between the posts
+    side.append(box((xp, leg_h + 0.02 - rails / 2, 0.0), (0.7 * p, rails, d - p)))
+    spindles = int(rng.choice([0, 0, 3, 4, 5]))
+    for z in np.linspace(zf, zb, spindles + 2)[1:-1]:
+        side.append(box((xp, (seat_base + arm_h) / 2, z), (0.5 * p, arm_h - seat_base, 0.5 * p)))
+    centre = [box((0.0, (leg_h + seat_base) / 2, 0.0), (2 * xp, seat_base - leg_h, d - 0.01)),
+              box((0.0, leg_h + 0.02 - rails / 2, zf), (2 * xp, rails, 0.7 * p))]
+    s, c = _seat_cushions(rng, fr, [inner] if rng.random() < 0.4 else [cw] * n,
+                          [-d / 2 - rng.uniform(0.0, 0.02)] * (n + 1), zb - p / 2 - 0.01)
+    side += s
+    centre += c
+    # the back pad between the back posts, leaning with them
+    shape = str(rng.choice(["straight", "camel"]))
+    bt = rng.uniform(0.07, 0.12)
+    top = back_h - rng.uniform(0.0, 0.06)
+    hump = rng.uniform(0.05, 0.12) if shape == "camel" else 0.0
+    pad_fr = replace(fr, leg_h=seat_h - 0.05, back_h=top, back_t=bt, depth=0.0, legs="block")
+    pad = _back(rng, pad_fr, shape, 2 * xp - 0.01, hump)  # spans z in [-bt, 0]
+    tilt = float(np.degrees(np.arctan2(rake, back_h)))
+    # turned about the posts' foot line (y = 0), as the posts lean
+    pad = pad.translate((0.0, 0.0, bt / 2)).rotate((tilt, 0.0, 0.0)).translate((0.0, 0.0, zb))
+    centre.append(pad)
+    return union(with_mirrors(side, centre))
+
+
+def _arc(r0: float, r1: float, a0: float, a1: float, segments: int) -> np.ndarray:
+    """Plan (x, z) outline of the ring sector between radii r0 < r1 and angles a0 < a1 (radians
+    from +Z towards +X) about the origin; a sector symmetric about X = 0 gets mirrored vertices."""
+    if abs(a0 + a1) < 1e-12:
+        half = np.linspace(0.0, a1, max(2, segments // 2 + 1))
+        a = np.concatenate([-half[::-1], half[1:]])
+    else:
+        a = np.linspace(a0, a1, max(2, segments + 1))
+    outer = np.c_[r1 * np.sin(a), r1 * np.cos(a)]
+    inner = np.c_[r0 * np.sin(a[::-1]), r0 * np.cos(a[::-1])]
+    return np.vstack([outer, inner])
+
+
+def _ring(r0: float, r1: float, a0: float, a1: float, y0: float, y1: float, step: float = np.radians(4.0)) -> Manifold:
+    """The ring sector of ``_arc`` as a solid over y in [y0, y1]."""
+    return prism_y(section(_arc(r0, r1, a0, a1, int(np.ceil((a1 - a0) / step)))), y0, y1)
+
+
+def make_curved(rng: np.random.Generator) -> Manifold:
+    """A curved (crescent) sofa: a ring sector around a centre in front of it, the back on the
+    outer rim, wedge-shaped seat and back cushions around the inner one, low arms or open ends."""
+    ro = rng.uniform(1.15, 2.0)                        # outer radius (the back's rear)
+    fr = _draw_frame(rng, 1.0, arm=str(rng.choice(["square", "none", "none"])),
+                     legs=str(rng.choice(["none", "none", "block", "bun"])), high=False)
+    d = rng.uniform(0.85, 1.05)
+    ri = ro - d
+    span = rng.uniform(np.radians(45.0), min(np.radians(100.0), 3.2 / ro))  # half the angle
+    arm_a = fr.arm_w / (ro - d / 2) if fr.arm != "none" else 0.0
+    inner_a = span - arm_a                             # the seats' half angle
+    n = int(np.clip(round(2 * inner_a * (ri + 0.3) / rng.uniform(0.6, 0.8)), 2, 6))
+    y0 = _floor(fr) + 0.01
+    bt = fr.back_t
+    centre = [_ring(ri, ro - 0.01, -span + 0.005, span - 0.005, y0, fr.seat_base + 0.01),
+              _ring(ro - bt, ro, -span, span, y0 - 0.005, fr.back_h)]
+    if fr.legs == "none":
+        centre.append(_ring(ri + 0.04, ro - 0.04, -span + 0.03, span - 0.03, 0.0, y0 + 0.016))
+    side = []
+    if fr.arm != "none":
+        side.append(_ring(ri - 0.01, ro - 0.005, inner_a, span, y0 - 0.005, fr.arm_h))
+    gap = rng.uniform(0.006, 0.015)
+    edges = np.linspace(-inner_a, inner_a, n + 1)
+    t = rng.uniform(0.14, 0.2)                         # back cushions' thickness
+    top = fr.back_h + rng.uniform(-0.04, 0.02)
+    front = ri - rng.uniform(0.0, 0.03)
+    for i in range(n):
+        a0, a1 = edges[i] + gap / ri, edges[i + 1] - gap / ri
+        if a0 + a1 < -1e-9:
+            continue
+        seat = _ring(front, ro - bt + 0.02, a0, a1, fr.seat_base - 0.01, fr.seat_h)
+        pad = _ring(ro - bt - t, ro - bt + 0.01, a0, a1, fr.seat_h - 0.03, top)
+        (centre if abs(a0 + a1) < 1e-9 else side).extend([seat, pad])
+    spots = [(r * np.sin(a), r * np.cos(a)) for r in (ri + 0.08, ro - 0.08) for a in (span - 0.06 / r, 0.0)]
+    s, c = _legs(rng, fr, [(float(x), float(z)) for x, z in spots])
+    # the centre of the ring lies in front of the sofa: move the back of the sofa to z = 0
+    return union(with_mirrors(side + s, centre + c)).translate((0.0, 0.0, -ro / 2))
+
+
+_MAKERS = {"three_seat": make_three_seat, "modern": make_modern, "sectional": make_sectional,
+           "two_seat": make_two_seat, "loveseat": make_loveseat, "wood_frame": make_wood_frame,
+           "curved": make_curved, "armless": make_armless, "chaise_longue": make_chaise_longue}
 
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
