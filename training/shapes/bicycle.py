@@ -1,4 +1,4 @@
-"""Bicycles: road, mountain, BMX, tandem and city (step-through).
+"""Bicycles: hybrid (urban, fitness, fixie), road, city (step-through), mountain, BMX and tandem.
 
 Built in metres with the bicycle along Z, the front wheel towards -Z, the ground at y = 0 (both
 tyres touch it) and the frame in the plane x = 0. The frame follows real geometry: the bottom
@@ -33,7 +33,7 @@ from .parts import (
     union,
 )
 
-VARIANTS: tuple[str, ...] = ("road", "mountain", "bmx", "tandem", "city")
+VARIANTS: tuple[str, ...] = ("hybrid", "road", "city", "mountain", "bmx", "tandem")
 
 _FLOOR = 0.0045  # thinnest rod radius as a fraction of the model's size (diameter 0.9 %)
 _Parts = tuple[list[Manifold], list[Manifold]]
@@ -43,7 +43,7 @@ _STAY_TOP_X = 0.012  # where the seat stays leave the seat tube
 
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One watertight, mirror-symmetric bicycle of ``variant`` drawn from ``rng``."""
-    builders = {"road": _road, "mountain": _mountain, "bmx": _bmx, "tandem": _tandem, "city": _city}
+    builders = {"hybrid": _hybrid, "road": _road, "mountain": _mountain, "bmx": _bmx, "tandem": _tandem, "city": _city}
     if variant not in builders:
         raise ValueError(f"unknown bicycle variant {variant!r}; expected one of {', '.join(VARIANTS)}")
     centre, side = builders[variant](rng)
@@ -276,6 +276,16 @@ def _drop_bar(clamp: np.ndarray, width: float, reach: float, drop: float, r: flo
     return [tops], side
 
 
+def _bullhorn_bar(clamp: np.ndarray, width: float, reach: float, rise: float, r: float) -> _Parts:
+    """A track/fixie bullhorn bar: straight across the clamp, then horns curving forwards and up."""
+    half = width / 2
+    c = _at(clamp, half)
+    path = [c, c + _p(-0.45 * reach, 0.004), c + _p(-0.85 * reach, 0.35 * rise, -0.01),
+            c + _p(-reach, rise, -0.015)]
+    side = [_rod(path[i], path[i + 1], r) for i in range(len(path) - 1)]
+    return [_rod(_at(clamp, -half), _at(clamp, half), r)], side
+
+
 def _flat_bar(clamp: np.ndarray, width: float, rise: float, r: float, floor: float, sweep: float = 0.0
               ) -> _Parts:
     """A riser/flat bar (``sweep`` > 0 swings the grips back towards the rider) with grips."""
@@ -355,6 +365,49 @@ def _common(rng: np.random.Generator, frame: _Frame, floor: float, style: str, s
     return centre, side
 
 
+def _hybrid(rng: np.random.Generator) -> _Parts:
+    """The commonest street bike: a 700c diamond frame with a near-level top tube, a rigid fork and
+    a flat, riser or (fixie) bullhorn bar near saddle height; sometimes mudguards or deep rims."""
+    fit = rng.uniform(0.88, 1.12)
+    wheel = rng.uniform(0.335, 0.35)  # 700c with 28 - 40 mm tyres
+    frame = _Frame(wheel=wheel, bb_drop=rng.uniform(0.06, 0.075),
+                   chainstay=rng.uniform(0.41, 0.45), seat_angle=rng.uniform(72, 74),
+                   head_angle=rng.uniform(70, 73), stack=0.59 * fit + (wheel - 0.34) + rng.uniform(-0.02, 0.02),
+                   reach=0.385 * sqrt(fit), head_len=0.16 * fit**2 + rng.uniform(-0.02, 0.03),
+                   rake=rng.uniform(0.04, 0.05))
+    frame = _clearances(frame, 0.05, 0.04)
+    bar = str(rng.choice(["flat", "flat", "riser", "bullhorn"]))
+    width = rng.uniform(0.38, 0.44) if bar == "bullhorn" else rng.uniform(0.5, 0.66)
+    saddle_h = 0.7 * fit + rng.uniform(-0.03, 0.02)
+    floor = _FLOOR * _size(frame, frame.rear[2], frame.seat(saddle_h)[1] + 0.05, width)
+    junction = frame.head_top[1] - rng.uniform(0.0, 0.08)
+    r = max(rng.uniform(0.017, 0.023), floor)
+    centre, side = _diamond(frame, junction, r, floor)
+    c, s = _rigid_fork(frame, r * 0.9, floor, straight=rng.random() < 0.5)
+    centre += c
+    side += s
+    clamp, stem = _steerer(frame, rng.uniform(0.01, 0.04), rng.uniform(0.07, 0.11), rng.uniform(-8, 12), r * 0.85)
+    centre += stem
+    if bar == "bullhorn":
+        c, s = _bullhorn_bar(clamp, width, rng.uniform(0.12, 0.16), rng.uniform(0.04, 0.07), max(0.012, floor))
+    else:
+        c, s = _flat_bar(clamp, width, rng.uniform(0.03, 0.06) if bar == "riser" else rng.uniform(0.0, 0.015),
+                         max(0.012, floor), floor, sweep=rng.uniform(0.0, 0.04))
+    centre += c
+    side += s
+    centre += _saddle(frame.seat(saddle_h), frame.seat_at_height(junction), rng.uniform(0.25, 0.28),
+                      rng.uniform(0.13, 0.16), floor)
+    tyre = rng.uniform(0.02, 0.026)  # 40 - 50 mm: hybrids and urban bikes run fat tyres
+    if rng.random() < 0.35:
+        c, s = _mudguards(frame, tyre, floor)
+        centre += c
+        side += s
+    deep = bar == "bullhorn" or rng.random() < 0.2
+    c, s = _common(rng, frame, floor, "spoked", int(rng.integers(8, 13)), tyre,
+                   rim_depth=rng.uniform(0.03, 0.05) if deep else 0.0)
+    return centre + c, side + s
+
+
 def _road(rng: np.random.Generator) -> _Parts:
     fit = rng.uniform(0.88, 1.12)  # frame size, following the rider's
     frame = _Frame(wheel=rng.uniform(0.333, 0.342), bb_drop=rng.uniform(0.065, 0.075),
@@ -382,7 +435,7 @@ def _road(rng: np.random.Generator) -> _Parts:
                       rng.uniform(0.13, 0.15), floor)
     wheels = str(rng.choice(["spoked", "spoked", "deep", "deep", "aero"]))
     c, s = _common(rng, frame, floor, "mag" if wheels == "aero" else "spoked",
-                   3 if wheels == "aero" else int(rng.integers(9, 15)), rng.uniform(0.0115, 0.015),
+                   3 if wheels == "aero" else int(rng.integers(8, 13)), rng.uniform(0.0135, 0.018),
                    rim_depth=rng.uniform(0.035, 0.06) if wheels != "spoked" else 0.0,
                    rear_style="disc" if wheels == "aero" else None)
     return centre + c, side + s
