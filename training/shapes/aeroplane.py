@@ -22,7 +22,7 @@ from scipy.interpolate import PchipInterpolator
 from .mesh_tools import needle_free_mesh
 from .parts import Manifold, cylinder_between, ellipsoid, sphere, union, wheel_x
 
-VARIANTS: tuple[str, ...] = ("airliner", "fighter", "glider", "propeller", "business_jet")
+VARIANTS: tuple[str, ...] = ("airliner", "business_jet", "propeller", "twin_prop", "fighter", "biplane", "glider")
 
 _FLOOR = 0.0095  # thinnest surface as a fraction of (span, length): >= 0.83 % of the bounding-box diagonal
 _Parts = tuple[list[Manifold], list[Manifold]]
@@ -31,7 +31,8 @@ _Parts = tuple[list[Manifold], list[Manifold]]
 def make(rng: np.random.Generator, variant: str) -> trimesh.Trimesh:
     """One watertight, mirror-symmetric aeroplane of ``variant`` drawn from ``rng``."""
     builders = {"airliner": _airliner, "fighter": _fighter, "glider": _glider,
-                "propeller": _propeller, "business_jet": _business_jet}
+                "propeller": _propeller, "business_jet": _business_jet, "twin_prop": _twin_prop,
+                "biplane": _biplane}
     if variant not in builders:
         raise ValueError(f"unknown aeroplane variant {variant!r}; expected one of {', '.join(VARIANTS)}")
     centre, side = builders[variant](rng)
@@ -301,15 +302,19 @@ def _jet_tail(rng: np.random.Generator, body: _Body, length: float, radius: floa
 
 
 def _business_jet(rng: np.random.Generator) -> _Parts:
-    length = rng.uniform(15, 26)
-    radius = length * rng.uniform(0.052, 0.065)
+    """Rear-engined jets: business jets and (``regional``) the longer, slimmer DC-9 / Fokker 100 /
+    CRJ / 727 airliners with their engines on the tail cone and a T-tail."""
+    regional = rng.random() < 0.4
+    length = rng.uniform(27, 45) if regional else rng.uniform(15, 26)
+    radius = length * (rng.uniform(0.04, 0.05) if regional else rng.uniform(0.048, 0.065))
     body = _tube(length, radius, radius * rng.uniform(2.3, 3.0), radius * rng.uniform(3.0, 4.0),
                  0.3, rng.uniform(0.3, 0.5), nose_power=rng.uniform(0.6, 0.75))
-    semispan = length * rng.uniform(0.4, 0.52)
+    semispan = length * (rng.uniform(0.35, 0.43) if regional else rng.uniform(0.4, 0.52))
     floor = _floor(2 * semispan, length)
-    wing = _Wing(y=-0.55 * radius, z=length * rng.uniform(0.36, 0.44), chord=length * rng.uniform(0.13, 0.17),
-                 semispan=semispan, sweep=rng.uniform(16, 33), dihedral=rng.uniform(2.5, 5),
-                 taper=rng.uniform(0.3, 0.45), ratio=0.12, floor=floor)
+    wing = _Wing(y=-0.55 * radius, z=length * rng.uniform(0.36, 0.44),
+                 chord=length * (rng.uniform(0.11, 0.15) if regional else rng.uniform(0.13, 0.17)),
+                 semispan=semispan, sweep=rng.uniform(24, 35) if regional else rng.uniform(16, 33),
+                 dihedral=rng.uniform(2.5, 5), taper=rng.uniform(0.3, 0.45), ratio=0.12, floor=floor)
     centre, side = [body.solid(), wing.solid()], []
     if rng.random() < 0.6:
         side.append(_winglet(wing, rng))
@@ -325,7 +330,8 @@ def _business_jet(rng: np.random.Generator) -> _Parts:
     if rng.random() < 0.3:  # a third engine on the tail cone (Falcon 900 style)
         _, _, top = body.at(z_front + 0.5 * nacelle_len)
         centre.append(_nacelle((0.0, top - 0.1 * nacelle_r, z_front), nacelle_r * 0.95, nacelle_len))
-    centre += _jet_tail(rng, body, length, radius, floor, t_tail=rng.random() < 0.85)
+    # T-tails (Learjet, Gulfstream, CRJ, DC-9) or a tailplane on the cone (Citations)
+    centre += _jet_tail(rng, body, length, radius, floor, t_tail=rng.random() < (0.9 if regional else 0.6))
     return centre, side
 
 
@@ -534,12 +540,36 @@ def _propeller(rng: np.random.Generator) -> _Parts:
         _, _, roof = body.at(2.8 * k)
         centre.append(ellipsoid((0.0, roof - 0.1 * k, 2.8 * k), (0.5 * k, 0.45 * k, 1.2 * k), segments=24))
     gear = "retracted" if not high and rng.random() < 0.35 else ("spats" if rng.random() < 0.5 else "fixed")
-    if gear != "retracted":
+    pitch = 0.0
+    if gear != "retracted" and rng.random() < 0.35:  # a tail-dragger (Cub, Citabria, warbirds)
+        (c, s), pitch = _tail_dragger(rng, body, k, z_wing - 0.1 * chord, length, floor)
+        centre += c
+        side += s
+    elif gear != "retracted":
         c, s = _tricycle_gear(body, k, z_wing + 0.8 * chord, gear == "spats", floor)
         centre += c
         side += s
     centre += _light_tail(rng, body, length, k, floor, t_tail=rng.random() < 0.2)
-    return centre, side
+    return _pitched((centre, side), pitch) if pitch else (centre, side)
+
+
+def _tail_dragger(rng: np.random.Generator, body: _Body, k: float, z_main: float, length: float,
+                  floor: float) -> tuple[_Parts, float]:
+    """Two main wheels ahead of the wing and a tail wheel; and the nose-up angle (degrees) at
+    which the model stands on them."""
+    _, bottom, _ = body.at(z_main)
+    wheel_r = rng.uniform(0.24, 0.3) * k
+    leg_r = max(0.045 * k, 0.6 * floor)
+    hub = (rng.uniform(0.9, 1.2) * k, bottom - rng.uniform(0.45, 0.6) * k, z_main)
+    side = _leg_and_wheel((0.3 * k, bottom + 0.1 * k, z_main), hub, wheel_r, max(0.13 * k, floor), leg_r)
+    pitch = rng.uniform(8, 12)
+    z_tail = length - 0.4 * k
+    tail_r = 0.09 * k
+    tail_hub = (0.0, hub[1] - wheel_r + (z_tail - z_main) * tan(radians(pitch)) + tail_r, z_tail)
+    _, tail_bottom, _ = body.at(z_tail)
+    centre = _leg_and_wheel((0.0, tail_bottom + 0.1 * k, z_tail - 0.15 * k), tail_hub, tail_r,
+                            max(0.06 * k, floor), leg_r)
+    return (centre, side), pitch
 
 
 def _nose_propeller(rng: np.random.Generator, k: float, floor: float) -> list[Manifold]:
@@ -604,3 +634,208 @@ def _light_tail(rng: np.random.Generator, body: _Body, length: float, k: float, 
     stab = _Wing(y=y, z=z, chord=stab_chord, semispan=rng.uniform(1.5, 1.9) * k, sweep=rng.uniform(0, 8),
                  dihedral=rng.uniform(0, 3), taper=rng.uniform(0.6, 0.85), ratio=0.1, floor=floor)
     return parts + [stab.solid()]
+
+
+def _pitched(parts: _Parts, degrees: float) -> _Parts:
+    """Tilt the whole model nose-up by ``degrees`` about X: a tail-dragger standing on its wheels.
+    A rotation about X keeps the mirror symmetry, so the side parts stay side parts."""
+    centre, side = parts
+    return [p.rotate((degrees, 0.0, 0.0)) for p in centre], [p.rotate((degrees, 0.0, 0.0)) for p in side]
+
+
+def _propeller_at(rng: np.random.Generator, hub: tuple[float, float, float], radius: float,
+                  floor: float) -> list[Manifold]:
+    """Spinner and flat blades of ``radius`` turning about the Z axis through ``hub``."""
+    return [p.translate(hub) for p in _nose_propeller(rng, radius / 0.92, floor)]
+
+
+def _leg_and_wheel(top: tuple[float, float, float], hub: tuple[float, float, float], wheel_r: float,
+                   width: float, leg_r: float) -> list[Manifold]:
+    """A gear leg from ``top`` (inside the airframe) down to a wheel on an X axle at ``hub``."""
+    return [cylinder_between(top, hub, leg_r, segments=10), wheel_x(hub, wheel_r, width, segments=24)]
+
+
+# --------------------------------------------------------------------------- twin-engined propliners
+
+#: twin classes: ranges of (length in metres, fuselage radius, semispan, root chord as fractions
+#: of the length), leading-edge sweep and taper
+_TWINS = {
+    # Cessna 310 / Beech Baron / King Air: low wing, engines just outboard of the cabin
+    "light": ((9.0, 13.0), (0.052, 0.065), (0.5, 0.62), (0.13, 0.17), (0.0, 4.0), (0.55, 0.8)),
+    # ATR / Dash 8 / Twin Otter / C-130: high wing over a long slim cabin, nacelles slung under it
+    "commuter": ((15.0, 30.0), (0.045, 0.06), (0.45, 0.6), (0.085, 0.12), (0.0, 4.0), (0.45, 0.65)),
+    # DC-3 / Li-2 / Il-14: low wing with a swept leading edge, radial engines, tail wheel
+    "classic": ((17.0, 24.0), (0.058, 0.07), (0.66, 0.8), (0.19, 0.24), (9.0, 16.0), (0.3, 0.45)),
+}
+
+
+def _twin_prop(rng: np.random.Generator) -> _Parts:
+    kind = str(rng.choice(["light", "commuter", "classic"], p=[0.4, 0.35, 0.25]))
+    (length, radius, semispan, chord), sweep, taper = (
+        [rng.uniform(*r) for r in _TWINS[kind][:4]], rng.uniform(*_TWINS[kind][4]), rng.uniform(*_TWINS[kind][5]))
+    radius, semispan, chord = radius * length, semispan * length, chord * length
+    high = kind == "commuter"
+    if kind == "light":
+        body = _tube(length, radius, radius * rng.uniform(2.4, 3.4), radius * rng.uniform(4.0, 5.0), 0.3,
+                     rng.uniform(0.3, 0.6), nose_power=rng.uniform(0.6, 0.8))
+    elif kind == "commuter":
+        body = _tube(length, radius, radius * rng.uniform(1.7, 2.4), radius * rng.uniform(3.4, 4.4), 0.3,
+                     rng.uniform(0.5, 0.9), nose_power=rng.uniform(0.5, 0.65))
+    else:
+        body = _tube(length, radius, radius * rng.uniform(1.6, 2.2), radius * rng.uniform(3.8, 4.6), 0.25,
+                     rng.uniform(0.3, 0.5))
+    floor = _floor(2 * semispan, length)
+    wing = _Wing(y=radius * (0.72 if high else -0.55), z=length * rng.uniform(0.3, 0.38), chord=chord,
+                 semispan=semispan, sweep=sweep, dihedral=rng.uniform(0, 2.5) if high else rng.uniform(4, 7),
+                 taper=taper, ratio=0.14, floor=floor)
+    centre, side = [body.solid(), wing.solid()], []
+    nacelle_r = length * {"light": rng.uniform(0.036, 0.046), "commuter": rng.uniform(0.03, 0.04),
+                          "classic": rng.uniform(0.04, 0.05)}[kind]
+    prop_r = length * {"light": rng.uniform(0.085, 0.1), "commuter": rng.uniform(0.06, 0.075),
+                       "classic": rng.uniform(0.075, 0.09)}[kind]
+    four = high and rng.random() < 0.25  # a four-engined transport (C-130, Dash 7)
+    xs = [max(radius + 1.1 * prop_r, semispan * rng.uniform(0.24, 0.32))]
+    if four:
+        xs.append(xs[0] + 2.2 * prop_r)
+    for x in xs:
+        side += _prop_nacelle(rng, wing, x, nacelle_r, prop_r, length, high, floor)
+    if kind == "light" and rng.random() < 0.4:  # tip tanks
+        tip, tip_chord = wing.tip(), wing.chord_at(wing.semispan)
+        side.append(ellipsoid((tip[0], tip[1], tip[2] + 0.4 * tip_chord),
+                              (0.026 * length, 0.026 * length, rng.uniform(0.09, 0.12) * length), segments=20))
+    centre += _prop_tail(rng, body, length, radius, floor, t_tail=high and rng.random() < 0.6)
+    leg_r = max(0.6 * floor, 0.006 * length)
+    if kind == "classic":  # main wheels under the nacelles, a tail wheel, standing nose-up
+        wheel_r = length * rng.uniform(0.032, 0.04)
+        x, z_main = xs[0], wing.le(xs[0]) + 0.15 * wing.chord_at(xs[0])
+        hub_y = wing.height(x) - 1.1 * nacelle_r - 0.9 * wheel_r
+        side += _leg_and_wheel((x, wing.height(x) - 0.5 * nacelle_r, z_main), (x, hub_y, z_main), wheel_r,
+                               0.4 * wheel_r, 2 * leg_r)
+        pitch = rng.uniform(7, 11)
+        z_tail = length - 0.1 * length
+        tail_r = 0.4 * wheel_r
+        tail_hub = hub_y - wheel_r + (z_tail - z_main) * tan(radians(pitch)) + tail_r
+        _, bottom, _ = body.at(z_tail)
+        centre += _leg_and_wheel((0.0, bottom + 0.3 * radius, z_tail - 0.02 * length), (0.0, tail_hub, z_tail),
+                                 tail_r, 0.5 * tail_r, leg_r)
+        return _pitched((centre, side), pitch)
+    if rng.random() < 0.8:  # tricycle gear down: mains under the nacelles (light) or the cabin
+        wheel_r = length * (rng.uniform(0.028, 0.034) if kind == "light" else rng.uniform(0.02, 0.026))
+        _, bottom, _ = body.at(0.1 * length)
+        ground = -radius - length * (rng.uniform(0.06, 0.08) if kind == "light" else rng.uniform(0.02, 0.03))
+        centre += _leg_and_wheel((0.0, bottom + 0.3 * radius, 0.1 * length), (0.0, ground + wheel_r, 0.1 * length),
+                                 wheel_r * 0.85, 0.35 * wheel_r, leg_r)
+        z_main = wing.z + 0.6 * wing.chord
+        if kind == "light":
+            x = xs[0]
+            top = (x, wing.height(x), z_main)
+        else:
+            x = radius * 0.75
+            _, bottom, _ = body.at(z_main)
+            top = (x, bottom + 0.4 * radius, z_main)
+            side.append(ellipsoid((x, bottom + 0.2 * radius, z_main),
+                                  (0.4 * radius, 0.4 * radius, rng.uniform(0.09, 0.12) * length), segments=20))
+        side += _leg_and_wheel(top, (x, ground + wheel_r, z_main), wheel_r, 0.4 * wheel_r, leg_r)
+    return centre, side
+
+
+def _prop_nacelle(rng: np.random.Generator, wing: _Wing, x: float, radius: float, prop_r: float, length: float,
+                  high: bool, floor: float) -> list[Manifold]:
+    """An engine nacelle on the wing at ``x``: above the wing's chord plane (low wings) or slung
+    under it (high wings), from ahead of the leading edge to behind the trailing edge, with its
+    propeller."""
+    y = wing.height(x) + (-0.45 * radius if high else 0.2 * radius)
+    front = wing.le(x) - length * (rng.uniform(0.07, 0.11) if high else rng.uniform(0.09, 0.15))
+    run = wing.le(x) + wing.chord_at(x) * rng.uniform(1.0, 1.4) - front
+    f = np.array([0.0, 0.04, 0.14, 0.4, 0.7, 0.9, 1.0]) * run
+    r = np.array([0.75, 0.95, 1.0, 1.0, 0.8, 0.45, 0.15]) * radius
+    drop = np.array([0.0, 0.0, 0.0, 0.0, 0.15, 0.3, 0.4]) * radius * (1 if high else -1)
+    nacelle = _loft(f, r, drop - r, drop + r, segments=24).translate((x, y, front))
+    return [nacelle] + _propeller_at(rng, (x, y, front - 0.02 * radius), prop_r, floor)
+
+
+def _prop_tail(rng: np.random.Generator, body: _Body, length: float, radius: float, floor: float,
+               t_tail: bool) -> list[Manifold]:
+    """Fin plus an unswept tailplane for propliners: on the tail cone or on top of the fin."""
+    chord = length * rng.uniform(0.14, 0.19)
+    height = length * rng.uniform(0.12, 0.16)
+    taper = rng.uniform(0.4, 0.55) if t_tail else rng.uniform(0.4, 0.6)
+    sweep = rng.uniform(28, 45)
+    z0 = length - chord - 0.01 * length
+    base_y = min(body.at(z)[2] for z in np.linspace(z0, z0 + chord, 6)) - 0.15 * radius
+    parts = [_fin((0.0, base_y, z0), chord, height, sweep, taper, 0.12, floor)]
+    if rng.random() < 0.5:  # dorsal fillet
+        parts.append(_fin((0.0, base_y, z0 - 0.08 * length), chord + 0.08 * length, 0.03 * length, 70, 0.6, 0.1,
+                          floor))
+    tip_chord = chord * taper
+    if t_tail:
+        stab_z, stab_chord = _across_fin(z0 + height * tan(radians(sweep)), tip_chord,
+                                         tip_chord * rng.uniform(1.2, 1.5))
+        stab = _Wing(y=base_y + height, z=stab_z, chord=stab_chord, semispan=length * rng.uniform(0.13, 0.17),
+                     sweep=rng.uniform(5, 15), dihedral=0.0, taper=rng.uniform(0.5, 0.7), ratio=0.11, floor=floor)
+    else:
+        stab_chord = length * rng.uniform(0.08, 0.11)
+        stab_z = length - stab_chord - 0.03 * length
+        stab = _Wing(y=body.centre(stab_z + 0.3 * stab_chord), z=stab_z, chord=stab_chord,
+                     semispan=length * rng.uniform(0.16, 0.23), sweep=rng.uniform(3, 12),
+                     dihedral=rng.uniform(0, 8), taper=rng.uniform(0.5, 0.75), ratio=0.11, floor=floor)
+    return parts + [stab.solid()]
+
+
+# --------------------------------------------------------------------------- biplanes
+
+def _biplane(rng: np.random.Generator) -> _Parts:
+    """Tiger Moth / Stearman / Pitts: two staggered, nearly rectangular wings braced by cabane and
+    interplane struts, a nose propeller, a fixed tail-dragger undercarriage; it stands nose-up."""
+    length = rng.uniform(5.8, 8.5)
+    k = length / 7.0
+    cowl = rng.uniform(0.3, 0.45)  # inline engine .. radial cowling
+    zs = np.array([0.0, 0.25, 0.8, 1.6, 2.6, 4.0]) * k
+    zs = np.append(zs, [length - 0.3 * k, length])
+    deep = rng.uniform(1.0, 1.25)
+    hw = np.array([0.85 * cowl, cowl, 0.42, 0.43, 0.38, 0.26, 0.1, 0.06]) * k
+    lo = np.array([-0.85 * cowl, -cowl, -0.45 * deep, -0.47 * deep, -0.42 * deep, -0.2, 0.1, 0.14]) * k
+    hi = np.array([0.85 * cowl, cowl, 0.4 * deep, 0.47 * deep, 0.45 * deep, 0.36, 0.3, 0.28]) * k
+    body = _Body(zs, hw, lo, hi)
+    semispan = rng.uniform(3.7, 5.3) * k
+    chord = rng.uniform(1.1, 1.45) * k
+    floor = _floor(2 * semispan, length)
+    z_lower = rng.uniform(1.4, 1.9) * k
+    _, bottom, _ = body.at(z_lower + 0.4 * chord)
+    sweep = rng.uniform(0, 7) if rng.random() < 0.5 else 0.0
+    lower = _Wing(y=bottom + 0.1 * k, z=z_lower, chord=chord * rng.uniform(0.85, 1.0),
+                  semispan=semispan * rng.uniform(0.85, 1.0), sweep=sweep, dihedral=rng.uniform(2, 4.5),
+                  taper=rng.uniform(0.85, 1.0), ratio=0.1, floor=floor)
+    gap = chord * rng.uniform(1.0, 1.25)
+    upper = _Wing(y=lower.y + gap, z=z_lower - chord * rng.uniform(0.15, 0.45), chord=chord, semispan=semispan,
+                  sweep=sweep, dihedral=rng.uniform(0, 3), taper=rng.uniform(0.85, 1.0), ratio=0.1, floor=floor)
+    centre = [body.solid(), lower.solid(), upper.solid()] + _nose_propeller(rng, k, floor)
+    strut_r = max(0.6 * floor, 0.035 * k)
+    side = []
+    _, _, top = body.at(upper.z + 0.5 * chord)
+    for f in (0.2, 0.7):  # cabane struts from the fuselage's shoulders up to the centre section
+        side.append(cylinder_between((0.3 * k, top - 0.1 * k, lower.z + f * chord),
+                                     (0.4 * k, upper.y, upper.z + f * chord), strut_r, segments=10))
+    x_lower = lower.semispan * rng.uniform(0.7, 0.85)
+    x_upper = min(x_lower + (upper.y - lower.y) * 0.05, upper.semispan * 0.95)
+    for f in (0.2, 0.7):  # one bay of interplane struts, leaning forward with the stagger
+        side.append(cylinder_between((x_lower, lower.height(x_lower), lower.le(x_lower) + f * lower.chord_at(x_lower)),
+                                     (x_upper, upper.height(x_upper), upper.le(x_upper) + f * upper.chord_at(x_upper)),
+                                     strut_r, segments=10))
+    # main wheels on V legs just ahead of the lower wing, joined by an axle; a tail skid behind
+    wheel_r = rng.uniform(0.28, 0.38) * k
+    track = rng.uniform(0.75, 1.0) * k
+    z_main = z_lower - rng.uniform(0.0, 0.25) * chord
+    _, main_bottom, _ = body.at(z_main)
+    hub = (track, main_bottom - rng.uniform(0.5, 0.7) * k, z_main)
+    side += [cylinder_between((0.3 * k, main_bottom + 0.1 * k, z_main - 0.35 * k), hub, strut_r, segments=10),
+             cylinder_between((0.3 * k, main_bottom + 0.1 * k, z_main + 0.45 * k), hub, strut_r, segments=10),
+             wheel_x(hub, wheel_r, 0.14 * k, segments=24)]
+    centre.append(cylinder_between((-track, hub[1], z_main), hub, strut_r, segments=10))
+    pitch = rng.uniform(9, 14)
+    z_skid = length - 0.35 * k
+    _, tail_bottom, _ = body.at(z_skid - 0.2 * k)
+    skid_end = (0.0, hub[1] - wheel_r + (z_skid - z_main) * tan(radians(pitch)) + strut_r, z_skid)
+    centre.append(cylinder_between((0.0, tail_bottom + 0.1 * k, z_skid - 0.25 * k), skid_end, strut_r, segments=10))
+    centre += _light_tail(rng, body, length, k, floor, t_tail=False)
+    return _pitched((centre, side), pitch)
