@@ -227,6 +227,25 @@ def test_a_wider_photo_encoder_starts_as_the_bundles_own_and_is_served_wide(tmp_
     assert np.allclose(wide["logits"], narrow["logits"], atol=1e-4)
 
 
+def test_the_report_finds_the_ground_truth_in_the_new_version_when_the_sets_graph_is_gone(tmp_path):
+    """The data set's recorded graph file was removed (its bundle version retired): the evaluation
+    takes the staged bundle's own graph, and the report must read it where the version now is."""
+    from training.cli import main
+
+    data = tmp_path / "data"
+    shutil.copytree(S.tiny_photo_data(), data)
+    manifest = json.loads((data / "manifest.json").read_text())
+    manifest["graph_path"] = str(tmp_path / "retired" / "graph.npz")
+    (data / "manifest.json").write_text(json.dumps(manifest))
+    shutil.copytree(S.tiny_bundle(), tmp_path / "base")
+    report = tmp_path / "report"
+    assert main(["photo-path", str(tmp_path / "base"), "--data", str(data), "--out", str(tmp_path / "models"),
+                 "--version", "0.0.5-moved", "--epochs", "0", "--threads", "1", "--geometry-limit", "2",
+                 "--workers", "1", "--report", str(report)]) == 0
+    assert (report / "figure.png").is_file() and (report / "report.md").is_file()
+    assert not any(p.name.startswith(".") for p in (tmp_path / "models" / S.CATEGORY).iterdir())
+
+
 def test_the_command_writes_the_new_version_and_its_report_from_one_evaluation(tmp_path, capsys):
     from training.cli import main
 

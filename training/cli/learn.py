@@ -144,9 +144,13 @@ def _new_encoder_version(args: argparse.Namespace, command: str, make: Callable[
     for name, split in m.get("splits", {}).items():
         print(f"{command}: {name} split: {summary_metrics(split)}")
     if args.report:  # the evaluation was made on the staged files, now at ``out``
-        moved = {"bundle": out, "manifest": manifest}
-        evaluation = dataclasses.replace(made[-1], **moved, others={
-            k: dataclasses.replace(v, **moved) for k, v in made[-1].others.items()})
+        staged = made[-1].bundle
+
+        def moved(e: Any) -> Any:  # the ground truth's graph too, where it was the staged bundle's own
+            gt = out / e.gt_graph.relative_to(staged) if e.gt_graph.is_relative_to(staged) else e.gt_graph
+            return dataclasses.replace(e, bundle=out, manifest=manifest, gt_graph=gt)
+
+        evaluation = dataclasses.replace(moved(made[-1]), others={k: moved(v) for k, v in made[-1].others.items()})
         paths = write_report(evaluation, args.report, compare=args.compare)
         print(f"{command}: {paths['report']}, {paths['metrics']}")
     return 0
