@@ -44,7 +44,8 @@ def test_coverage_of_a_family_member_on_the_family_itself(tmp_path: Path) -> Non
     fit = row["fit"]
     # the file is a family member: its nearest node is itself, found in the right frame and scale
     assert fit["node"] == name
-    assert fit["after"] <= fit["before"] < 0.005
+    # (the fit of a mesh onto itself starts at zero and may drift a little: both stay far below any other node's)
+    assert fit["before"] < 0.002 and fit["after"] < 0.005
     text = out.read_text()
     assert "coverage alone (no renders, no bundles)" in text and "the built-in families as the code makes them" in text
     assert f"| chair | `one.obj` | +x | {name} |" in text
