@@ -219,6 +219,9 @@ def test_a_wider_photo_encoder_starts_as_the_bundles_own_and_is_served_wide(tmp_
     assert widths == [16, 24, 32]
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["training"]["photo_path"]["config"]["encoder_channels"] == [16, 24]
+    from training.evaluation.report import photo_path_section
+
+    assert "started from that encoder, widened to 16 / 24 / 32 channels" in "\n".join(photo_path_section(manifest))
     # no epoch trained: the widened photo encoder answers as the bundle's own encoder does
     test = load_dataset(S.tiny_photo_data()).test()
     photo = np.ones(len(test), bool)

@@ -114,6 +114,12 @@ def calibration_section(manifest: dict[str, Any]) -> list[str]:
     return text
 
 
+def _widened(cfg: dict[str, Any]) -> str:
+    """", widened to C1 / C2 / 32 channels (...)" where the photo path's config widened it."""
+    widths = cfg.get("encoder_channels")
+    return f", widened to {widths[0]} / {widths[1]} / 32 channels (the same function to start with)" if widths else ""
+
+
 def photo_path_section(manifest: dict[str, Any]) -> list[str]:
     """"## Photo path": how the photo encoder was trained (``training.learn.photo_path``) and the
     photo path's calibration (``manifest.inference.photo``)."""
@@ -128,7 +134,8 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
     text = ["## Photo path", "",
             f"Pictures cut out from a background (GrabCut, a mask, a box) go through `photo_encoder.onnx`, the "
             f"others through `encoder.onnx`; every other file is version {record.get('from_version')}'s, byte for "
-            f"byte. The photo encoder started from that encoder and learnt, through its frozen heads (the "
+            f"byte. The photo encoder started from that encoder{_widened(cfg)} and learnt, through its frozen "
+            f"heads (the "
             f"classifier's {loss} loss + {record.get('regressor_weight', 0):g} x the regressor's), on the "
             f"{record.get('train_size')} training pictures of `{record.get('data_path')}` "
             f"({record.get('data_size')} samples, photo-like fraction {record.get('photo')}), reading "
@@ -194,7 +201,9 @@ def _options(manifest: dict[str, Any]) -> str:
     if (manifest.get("inference") or {}).get("mirror"):
         parts.append("mirror averaging")
     if photo_path := (manifest.get("inference") or {}).get("photo"):
-        parts.append(f"photo path ({photo_path.get('input', 'grey')})")
+        widths = ((manifest.get("training") or {}).get("photo_path") or {}).get("config", {}).get("encoder_channels")
+        wide = f", {widths[0]} / {widths[1]} / 32 channels" if widths else ""
+        parts.append(f"photo path ({photo_path.get('input', 'grey')}{wide})")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("mirror augmentation", cfg.get("mirror_augment")),
                                     ("clean-render CAE targets", cfg.get("cae_target") == "clean"
