@@ -262,7 +262,7 @@ def _airliner(rng: np.random.Generator) -> _Parts:
         side += _underwing_engine(wing, f * semispan, nacelle_r, nacelle_len)
     if not high and rng.random() < 0.5:
         side.append(_winglet(wing, rng))
-    centre += _jet_tail(rng, body, length, radius, floor, t_tail=high)
+    centre += _tail(rng, body, length, radius, floor, t_tail=high)
     return centre, side
 
 
@@ -274,31 +274,67 @@ def _underwing_engine(wing: _Wing, x: float, radius: float, length: float) -> li
     return [_nacelle(front, radius, length), pylon]
 
 
-def _jet_tail(rng: np.random.Generator, body: _Body, length: float, radius: float, floor: float,
-              t_tail: bool) -> list[Manifold]:
+@dataclass(frozen=True)
+class _TailRanges:
+    """The uniform ranges a tail is drawn from (``_tail``): the fin, then the tailplane on top of the
+    fin (``t_*``) or on the tail cone (``low_*``); ``t_dihedral`` None: flat, no draw."""
+
+    chord: tuple[float, float]
+    height: tuple[float, float]
+    taper_t: tuple[float, float]
+    taper_low: tuple[float, float]
+    sweep: tuple[float, float]
+    t_chord: tuple[float, float]  # the tailplane's root chord over the fin's tip chord
+    t_sweep: tuple[float, float]
+    t_dihedral: tuple[float, float] | None
+    t_taper: tuple[float, float]
+    low_chord: tuple[float, float]
+    low_semispan: tuple[float, float]
+    low_sweep: tuple[float, float]
+    low_dihedral: tuple[float, float]
+    low_taper: tuple[float, float]
+    fillet: bool = False  # a dorsal fillet ahead of the fin, half the time
+
+
+_JET_TAIL = _TailRanges(chord=(0.13, 0.19), height=(0.12, 0.17), taper_t=(0.55, 0.75), taper_low=(0.32, 0.45),
+                        sweep=(35, 50), t_chord=(1.3, 1.5), t_sweep=(25, 35), t_dihedral=(-3, 2), t_taper=(0.45, 0.6),
+                        low_chord=(0.09, 0.12), low_semispan=(0.15, 0.2), low_sweep=(30, 38), low_dihedral=(4, 8),
+                        low_taper=(0.3, 0.4))
+#: propliners: an unswept tailplane
+_PROP_TAIL = _TailRanges(chord=(0.14, 0.19), height=(0.12, 0.16), taper_t=(0.4, 0.55), taper_low=(0.4, 0.6),
+                         sweep=(28, 45), t_chord=(1.2, 1.5), t_sweep=(5, 15), t_dihedral=None, t_taper=(0.5, 0.7),
+                         low_chord=(0.08, 0.11), low_semispan=(0.16, 0.23), low_sweep=(3, 12), low_dihedral=(0, 8),
+                         low_taper=(0.5, 0.75), fillet=True)
+
+
+def _tail(rng: np.random.Generator, body: _Body, length: float, radius: float, floor: float, t_tail: bool,
+          r: _TailRanges = _JET_TAIL) -> list[Manifold]:
     """Fin plus tailplane, either on the tail cone (conventional) or on top of the fin (T-tail)."""
-    chord = length * rng.uniform(0.13, 0.19)
-    height = length * rng.uniform(0.12, 0.17)
-    taper = rng.uniform(0.55, 0.75) if t_tail else rng.uniform(0.32, 0.45)
-    sweep = rng.uniform(35, 50)
+    chord = length * rng.uniform(*r.chord)
+    height = length * rng.uniform(*r.height)
+    taper = rng.uniform(*r.taper_t) if t_tail else rng.uniform(*r.taper_low)
+    sweep = rng.uniform(*r.sweep)
     z0 = length - chord - 0.01 * length
     base_y = min(body.at(z)[2] for z in np.linspace(z0, z0 + chord, 6)) - 0.15 * radius
-    fin = _fin((0.0, base_y, z0), chord, height, sweep, taper, 0.12, floor)
+    parts = [_fin((0.0, base_y, z0), chord, height, sweep, taper, 0.12, floor)]
+    if r.fillet and rng.random() < 0.5:
+        parts.append(_fin((0.0, base_y, z0 - 0.08 * length), chord + 0.08 * length, 0.03 * length, 70, 0.6, 0.1,
+                          floor))
     tip_chord = chord * taper
     if t_tail:
         # the fin's tip face lies on the tailplane's mid-plane: a clean crossing, no sliver
         stab_z, stab_chord = _across_fin(z0 + height * tan(radians(sweep)), tip_chord,
-                                         tip_chord * rng.uniform(1.3, 1.5))
+                                         tip_chord * rng.uniform(*r.t_chord))
         stab = _Wing(y=base_y + height, z=stab_z, chord=stab_chord, semispan=length * rng.uniform(0.13, 0.17),
-                     sweep=rng.uniform(25, 35), dihedral=rng.uniform(-3, 2), taper=rng.uniform(0.45, 0.6),
-                     ratio=0.11, floor=floor)
+                     sweep=rng.uniform(*r.t_sweep), dihedral=rng.uniform(*r.t_dihedral) if r.t_dihedral else 0.0,
+                     taper=rng.uniform(*r.t_taper), ratio=0.11, floor=floor)
     else:
-        stab_chord = length * rng.uniform(0.09, 0.12)
+        stab_chord = length * rng.uniform(*r.low_chord)
         stab_z = length - stab_chord - 0.03 * length
         stab = _Wing(y=body.centre(stab_z + 0.3 * stab_chord), z=stab_z, chord=stab_chord,
-                     semispan=length * rng.uniform(0.15, 0.2), sweep=rng.uniform(30, 38),
-                     dihedral=rng.uniform(4, 8), taper=rng.uniform(0.3, 0.4), ratio=0.11, floor=floor)
-    return [fin, stab.solid()]
+                     semispan=length * rng.uniform(*r.low_semispan), sweep=rng.uniform(*r.low_sweep),
+                     dihedral=rng.uniform(*r.low_dihedral), taper=rng.uniform(*r.low_taper), ratio=0.11, floor=floor)
+    return parts + [stab.solid()]
 
 
 def _business_jet(rng: np.random.Generator) -> _Parts:
@@ -331,7 +367,7 @@ def _business_jet(rng: np.random.Generator) -> _Parts:
         _, _, top = body.at(z_front + 0.5 * nacelle_len)
         centre.append(_nacelle((0.0, top - 0.1 * nacelle_r, z_front), nacelle_r * 0.95, nacelle_len))
     # T-tails (Learjet, Gulfstream, CRJ, DC-9) or a tailplane on the cone (Citations)
-    centre += _jet_tail(rng, body, length, radius, floor, t_tail=rng.random() < (0.9 if regional else 0.6))
+    centre += _tail(rng, body, length, radius, floor, t_tail=rng.random() < (0.9 if regional else 0.6))
     return centre, side
 
 
@@ -703,7 +739,7 @@ def _twin_prop(rng: np.random.Generator) -> _Parts:
         tip, tip_chord = wing.tip(), wing.chord_at(wing.semispan)
         side.append(ellipsoid((tip[0], tip[1], tip[2] + 0.4 * tip_chord),
                               (0.026 * length, 0.026 * length, rng.uniform(0.09, 0.12) * length), segments=20))
-    centre += _prop_tail(rng, body, length, radius, floor, t_tail=high and rng.random() < 0.6)
+    centre += _tail(rng, body, length, radius, floor, high and rng.random() < 0.6, _PROP_TAIL)
     leg_r = max(0.6 * floor, 0.006 * length)
     if kind == "classic":  # main wheels under the nacelles, a tail wheel, standing nose-up
         wheel_r = length * rng.uniform(0.032, 0.04)
@@ -752,34 +788,6 @@ def _prop_nacelle(rng: np.random.Generator, wing: _Wing, x: float, radius: float
     drop = np.array([0.0, 0.0, 0.0, 0.0, 0.15, 0.3, 0.4]) * radius * (1 if high else -1)
     nacelle = _loft(f, r, drop - r, drop + r, segments=24).translate((x, y, front))
     return [nacelle] + _propeller_at(rng, (x, y, front - 0.02 * radius), prop_r, floor)
-
-
-def _prop_tail(rng: np.random.Generator, body: _Body, length: float, radius: float, floor: float,
-               t_tail: bool) -> list[Manifold]:
-    """Fin plus an unswept tailplane for propliners: on the tail cone or on top of the fin."""
-    chord = length * rng.uniform(0.14, 0.19)
-    height = length * rng.uniform(0.12, 0.16)
-    taper = rng.uniform(0.4, 0.55) if t_tail else rng.uniform(0.4, 0.6)
-    sweep = rng.uniform(28, 45)
-    z0 = length - chord - 0.01 * length
-    base_y = min(body.at(z)[2] for z in np.linspace(z0, z0 + chord, 6)) - 0.15 * radius
-    parts = [_fin((0.0, base_y, z0), chord, height, sweep, taper, 0.12, floor)]
-    if rng.random() < 0.5:  # dorsal fillet
-        parts.append(_fin((0.0, base_y, z0 - 0.08 * length), chord + 0.08 * length, 0.03 * length, 70, 0.6, 0.1,
-                          floor))
-    tip_chord = chord * taper
-    if t_tail:
-        stab_z, stab_chord = _across_fin(z0 + height * tan(radians(sweep)), tip_chord,
-                                         tip_chord * rng.uniform(1.2, 1.5))
-        stab = _Wing(y=base_y + height, z=stab_z, chord=stab_chord, semispan=length * rng.uniform(0.13, 0.17),
-                     sweep=rng.uniform(5, 15), dihedral=0.0, taper=rng.uniform(0.5, 0.7), ratio=0.11, floor=floor)
-    else:
-        stab_chord = length * rng.uniform(0.08, 0.11)
-        stab_z = length - stab_chord - 0.03 * length
-        stab = _Wing(y=body.centre(stab_z + 0.3 * stab_chord), z=stab_z, chord=stab_chord,
-                     semispan=length * rng.uniform(0.16, 0.23), sweep=rng.uniform(3, 12),
-                     dihedral=rng.uniform(0, 8), taper=rng.uniform(0.5, 0.75), ratio=0.11, floor=floor)
-    return parts + [stab.solid()]
 
 
 # --------------------------------------------------------------------------- biplanes
