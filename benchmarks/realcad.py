@@ -219,29 +219,24 @@ def _nearest_fit(graph, mesh, k: int) -> dict:
 
 
 @dataclass(frozen=True)
-class _Member:
-    name: str
-    vertices: np.ndarray
-    faces: np.ndarray
-
-
-@dataclass(frozen=True)
 class _Family:
-    """The built-in family as the code makes it now, ingested as ``image2mesh graph`` ingests it."""
+    """The built-in family as the code makes it now, ingested as ``image2mesh graph`` ingests it:
+    its members as the graph builder takes them (``InputMesh``: name, vertices, faces)."""
 
-    nodes: list[_Member]
+    nodes: list
 
 
 def built_in_family(category: str) -> _Family:
     import tempfile
 
+    from training.graph.build import InputMesh
     from training.ingest import ingest_folder
     from training.shapes import write_shapes
 
     with tempfile.TemporaryDirectory(prefix="realcad-family-") as tmp:
         write_shapes(category, Path(tmp))
         ingested = ingest_folder(Path(tmp), budget=2500)
-    return _Family([_Member(m.name, m.mesh.vertices, m.mesh.faces) for m in ingested])
+    return _Family([InputMesh(m.name, m.mesh.vertices, m.mesh.faces) for m in ingested])
 
 
 def _coverage_graph(category: str):
