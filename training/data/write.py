@@ -18,7 +18,10 @@ With ``photo > 0``, that fraction is rendered photo-like instead (``training.dat
 texture, lights, shadows, roll, field of view, truncation, occluders, background and sensor drawn
 at random) and goes the way a photo goes through the service: the decoder's grey conversion, the
 service's GrabCut in colour, the shared preprocessing. With ``photo == 0`` no draw is made for
-it, so today's data sets come out byte for byte as before.
+it, so today's data sets come out byte for byte as before. With ``photo_box`` set, GrabCut starts
+from a box as a client sends one (``jittered_box``: the visible object's bounding box, each side
+moved out or in by a random share of the box's size) instead of the whole picture; the picture
+itself is drawn as without it, so the two kinds of set hold the same photos cut out two ways.
 
 With ``eval_count > 0``, the first ``eval_count`` test samples (in sample order) are rendered
 again as two evaluation splits of the same shapes and viewpoints (``EVAL_SPLITS``): ``clean``,
@@ -57,7 +60,7 @@ from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
-from service.imaging.background import remove_background
+from service.imaging.background import Box, mask_box, remove_background
 from service.imaging.preprocess import SIZE, preprocess
 from training.render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
@@ -77,6 +80,7 @@ DISTANCE = (1.9, 2.6)
 FOV = 30.0
 TEST_FRACTION = 0.3
 MIN_CUTOUT_IOU = 0.5  # a GrabCut mask this far from the object's counts as lost
+MAX_BOX_JITTER = 0.5  # photo_box: a client box off by more than half its size is no box
 
 
 EVAL_KINDS = {"clean": "grey Lambert headlight on white, the paper's test images",
@@ -103,10 +107,15 @@ class DataSettings:
     render_scale: int = 1
     #: test samples rendered again into the ``clean`` and ``photo`` evaluation splits (0: none)
     eval_count: int = 0
+    #: photo-like pictures are cut out from a client-like box (``jittered_box``), each side moved
+    #: by up to this share of the box's size (None: no box, GrabCut on the whole picture)
+    photo_box: float | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.photo <= 1.0 or not 0.0 <= self.backgrounds <= 1.0:
             raise DatasetError(f"photo and backgrounds are fractions in [0, 1], got {self.photo}, {self.backgrounds}")
+        if self.photo_box is not None and not 0.0 <= self.photo_box <= MAX_BOX_JITTER:
+            raise DatasetError(f"photo_box is a share of the box's size in [0, {MAX_BOX_JITTER}], got {self.photo_box}")
         if int(self.eval_count) != self.eval_count or self.eval_count < 0:
             raise DatasetError(f"eval_count must be a whole number >= 0, got {self.eval_count}")
         if int(self.render_scale) != self.render_scale or self.render_scale < 1:
@@ -182,7 +191,7 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     width, height = settings.render_size
     renderer = MeshRenderer(mesh, width=width, height=height)
     if settings.photo > 0 and rng.random() < settings.photo:
-        return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served))
+        return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served, box_jitter=settings.photo_box))
     image, mask = renderer.render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
@@ -231,18 +240,39 @@ def draw_samples(graph: CategoryGraph, settings: DataSettings, ids: np.ndarray) 
     return [render_sample(graph, prior, settings, int(i), distances) for i in ids]
 
 
+def jittered_box(visible: np.ndarray, jitter: float, rng: np.random.Generator) -> Box | None:
+    """A box around the visible object as a client draws one: its bounding box with each side
+    moved out by up to ``jitter`` of the box's size, or in by up to half that (a hand-drawn or
+    detected box is more often loose than tight), kept inside the picture; None when nothing is
+    visible. Four draws from ``rng``, even with ``jitter`` 0."""
+    box = mask_box(visible)
+    moves = rng.uniform(-0.5 * jitter, jitter, 4)
+    if box is None:
+        return None
+    x0, y0, x1, y1 = box
+    w, h = x1 - x0, y1 - y0
+    height, width = visible.shape
+    x0, x1 = x0 - moves[0] * w, x1 + moves[2] * w
+    y0, y1 = y0 - moves[1] * h, y1 + moves[3] * h
+    x0, y0 = max(0, int(round(x0))), max(0, int(round(y0)))
+    x1, y1 = min(width, max(x0 + 1, int(round(x1)))), min(height, max(y0 + 1, int(round(y1))))
+    return x0, y0, x1, y1
+
+
 def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator, *,
-                as_served: bool = False) -> tuple[np.ndarray, View, int]:
+                as_served: bool = False, box_jitter: float | None = None) -> tuple[np.ndarray, View, int]:
     """(network image (220, 220) uint8, view, background code 3 or 4) of a photo-like render,
     treated as the service treats a photo: grey as decoding makes it, the service's GrabCut in
-    colour, the shared preprocessing. A cut-out GrabCut lost (code 4) is replaced by the visible
-    mask (a training image of clutter teaches nothing), unless ``as_served``."""
+    colour (from a ``jittered_box`` when ``box_jitter`` is set, as for a request with a box), the
+    shared preprocessing. A cut-out GrabCut lost (code 4) is replaced by the visible mask (a
+    training image of clutter teaches nothing), unless ``as_served``."""
     from PIL import Image
 
     rgb, visible = render_photo(renderer.mesh, view, rng, width=renderer.width, height=renderer.height,
                                 renderer=renderer)
     gray = np.asarray(Image.fromarray(rgb).convert("L"))
-    cut = remove_background(gray, "grabcut", colour=rgb)
+    box = None if box_jitter is None else jittered_box(visible, box_jitter, rng)
+    cut = remove_background(gray, "grabcut", colour=rgb, box=box)
     lost = cut.mask is None or (cut.mask & visible).sum() < MIN_CUTOUT_IOU * (cut.mask | visible).sum()
     if as_served:
         return preprocess(cut.image, cut.mask), view, 4 if lost else 3
@@ -349,7 +379,8 @@ def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> 
             "backgrounds": settings.backgrounds,
             "sampler": sampler.describe(settings.sampler)} | (
             {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {}) | (
-            {"photo": settings.photo} if settings.photo > 0 else {})
+            {"photo": settings.photo} if settings.photo > 0 else {}) | (
+            {"photo_box": settings.photo_box} if settings.photo > 0 and settings.photo_box is not None else {})
 
 
 def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,

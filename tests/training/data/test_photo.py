@@ -9,7 +9,7 @@ import trimesh
 
 from training.data.dataset import load_dataset
 from training.data.photo import DEFAULT_PHOTO, PhotoSettings, region_of_faces, render_photo
-from training.data.write import DataSettings, write_dataset
+from training.data.write import DatasetError, DataSettings, jittered_box, write_dataset
 from training.render import MeshRenderer, View
 
 VIEW = View(azimuth=35.0, elevation=20.0)
@@ -92,3 +92,36 @@ def test_the_writer_cuts_photo_like_samples_out_like_the_service(graph_path, tmp
 
 def test_default_settings_are_recorded_ranges():
     assert DEFAULT_PHOTO.fov[0] < DEFAULT_PHOTO.fov[1] and 0 <= DEFAULT_PHOTO.truncate <= 1
+
+
+def test_a_client_like_box_is_the_visible_object_s_box_moved_by_its_jitter():
+    visible = np.zeros((60, 80), bool)
+    visible[10:30, 20:60] = True  # the box (20, 10, 60, 30): 40 x 20
+    assert jittered_box(visible, 0.0, np.random.default_rng(0)) == (20, 10, 60, 30)
+    boxes = np.array([jittered_box(visible, 0.2, np.random.default_rng(s)) for s in range(200)])
+    # each side moves out by up to 0.2 of the box's size, in by up to 0.1
+    assert boxes[:, 0].min() >= 20 - 8 and boxes[:, 0].max() <= 20 + 4
+    assert boxes[:, 3].min() >= 30 - 2 and boxes[:, 3].max() <= 30 + 4
+    assert len({tuple(b) for b in boxes}) > 50 and (boxes[:, 0] < 20).mean() > 0.5  # mostly loose
+    edge = np.zeros((60, 80), bool)
+    edge[0:60, 0:80] = True  # a truncated object: the box stays inside the picture
+    x0, y0, x1, y1 = jittered_box(edge, 0.5, np.random.default_rng(1))
+    assert 0 <= x0 < x1 <= 80 and 0 <= y0 < y1 <= 60
+    assert jittered_box(np.zeros((60, 80), bool), 0.2, np.random.default_rng(0)) is None
+
+
+def test_photo_box_cuts_the_same_photos_out_from_a_box(graph_path, tmp_path):
+    small = DataSettings(count=6, seed=5, shard_size=6, photo=1.0)
+    write_dataset(graph_path, tmp_path / "whole", small, workers=1)
+    boxed = replace(small, photo_box=0.1)
+    manifest = write_dataset(graph_path, tmp_path / "box", boxed, workers=1)
+    whole, box = load_dataset(tmp_path / "whole"), load_dataset(tmp_path / "box")
+    np.testing.assert_array_equal(box.kappa, whole.kappa)  # the same shapes and views...
+    np.testing.assert_array_equal(box.view, whole.view)
+    assert not np.array_equal(box.images, whole.images)  # ...cut out another way
+    assert manifest["photo_box"] == 0.1 and manifest["settings"]["photo_box"] == 0.1
+    with pytest.raises(DatasetError, match="different data set"):  # a box set is another set
+        write_dataset(graph_path, tmp_path / "whole", boxed, workers=1)
+    with pytest.raises(DatasetError, match="photo_box"):
+        replace(small, photo_box=-0.1)
+

@@ -264,3 +264,9 @@ def test_data_command_writes_the_evaluation_splits(graph_path, tmp_path, capsys)
     assert len(load_dataset(out, "photo")) == 2 and load_dataset(out).target is not None
     assert main(["data", "--graph", str(graph_path), "--count", "10", "--out", str(out), "--eval-count", "-1"]) == 2
     assert "eval_count" in capsys.readouterr().err
+    assert main(["data", "--graph", str(graph_path), "--count", "10", "--out", str(tmp_path / "box"),
+                 "--photo", "1", "--photo-box", "0.9"]) == 2
+    assert "photo_box" in capsys.readouterr().err
+    assert main(["data", "--graph", str(graph_path), "--count", "4", "--out", str(tmp_path / "box"), "--workers", "1",
+                 "--photo", "1", "--photo-box", "0.1"]) == 0
+    assert json.loads((tmp_path / "box" / "manifest.json").read_text())["photo_box"] == 0.1
