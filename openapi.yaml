@@ -958,6 +958,31 @@ components:
       - box
       - fraction
       title: CutoutPublic
+    DecisionPublic:
+      properties:
+        rule:
+          type: string
+          enum:
+          - argmax
+          - expected_distance
+          title: Rule
+          description: 'how node c was chosen: argmax, the classifier''s most probable node; expected_distance,
+            the node of least expected distance to the truth under the calibrated probabilities (the photo
+            path of a bundle whose manifest inference.photo.decision says so)'
+        argmax_index:
+          type: integer
+          title: Argmax Index
+          description: the classifier's most probable node (node c under argmax)
+        argmax_confidence:
+          type: number
+          title: Argmax Confidence
+          description: its calibrated probability
+      type: object
+      required:
+      - rule
+      - argmax_index
+      - argmax_confidence
+      title: DecisionPublic
     HTTPValidationError:
       properties:
         detail:
@@ -1105,6 +1130,11 @@ components:
           title: Template Confidence
           description: 'probability of node c: softmax(logits / T), T the bundle''s calibrated temperature
             (manifest calibration; 1 without)'
+        decision:
+          anyOf:
+          - $ref: '#/components/schemas/DecisionPublic'
+          - type: 'null'
+          description: how node c was chosen
         ffd_displacements:
           items:
             items:

@@ -88,6 +88,15 @@ class ProjectionPublic(BaseModel):
                                              "and its neighbours")
 
 
+class DecisionPublic(BaseModel):
+    rule: Literal["argmax", "expected_distance"] = Field(
+        description="how node c was chosen: argmax, the classifier's most probable node; expected_distance, the "
+                    "node of least expected distance to the truth under the calibrated probabilities (the photo "
+                    "path of a bundle whose manifest inference.photo.decision says so)")
+    argmax_index: int = Field(description="the classifier's most probable node (node c under argmax)")
+    argmax_confidence: float = Field(description="its calibrated probability")
+
+
 class ReconstructionPublic(BaseModel):
     """The ``format=json`` answer of ``POST /reconstruct``."""
 
@@ -97,6 +106,7 @@ class ReconstructionPublic(BaseModel):
     template_name: str = Field(description="the source model of node c")
     template_confidence: float = Field(description="probability of node c: softmax(logits / T), T the bundle's "
                                                    "calibrated temperature (manifest calibration; 1 without)")
+    decision: DecisionPublic | None = Field(None, description="how node c was chosen")
     ffd_displacements: list[list[float]] = Field(description="dP, 32 x 3, in the free control points' order, as "
                                                     "regressed and projected onto the prior (before the node "
                                                     "shrink of node_gain)")

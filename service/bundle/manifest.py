@@ -177,6 +177,9 @@ class PhotoPathSpec(_Open):
     #: what the photo encoder reads: the cut-out in grey (as ``encoder.onnx`` does), or its
     #: ``silhouette`` alone (``service.imaging.preprocess.silhouette``)
     input: Literal["grey", "silhouette"] = "grey"
+    #: which template the photo path answers with (``service.inference.decision``): the
+    #: classifier's arg max, or the node of least expected distance to the truth
+    decision: Literal["argmax", "expected_distance"] = "argmax"
 
 
 class InferenceSpec(_Open):
@@ -253,6 +256,10 @@ class BundleManifest(_Open):
     def temperature_for(self, photo: bool) -> float:
         """The softmax temperature of the clean or the photo path."""
         return self.inference.photo.temperature if photo and self.inference.photo else self.calibration.temperature
+
+    def decision_for(self, photo: bool) -> str:
+        """The decision rule (``service.inference.decision``) of the clean or the photo path."""
+        return self.inference.photo.decision if photo and self.inference.photo else "argmax"
 
     def novelty_for(self, photo: bool) -> NoveltySpec:
         """The novelty score's spec of the clean or the photo path."""

@@ -20,6 +20,7 @@ from service.bundle.digest import sha256_file
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
 from service.inference.batching import HeadsBatcher, timed_run
+from service.inference.decision import choose, distance_matrix, softmax
 from service.inference.novelty import raw_errors
 from service.inference.sessions import SessionConfig, create_session
 
@@ -27,24 +28,36 @@ from service.inference.sessions import SessionConfig, create_session
 @dataclass(frozen=True)
 class Prediction:
     """The networks' answer for one image: logits (K,), kappa (96 + K,), both float32; the
-    bundle's softmax temperature (``manifest.calibration``) for the confidence."""
+    bundle's softmax temperature (``manifest.calibration``) for the confidence; ``distances``
+    (K, K) where the path decides by expected distance (``service.inference.decision``)."""
 
     logits: np.ndarray
     kappa: np.ndarray
     temperature: float = 1.0
+    distances: np.ndarray | None = None
 
     @property
-    def node(self) -> int:
-        """The selected template: the classifier's arg max."""
+    def argmax(self) -> int:
+        """The classifier's most probable template."""
         return int(np.argmax(self.logits))
 
     @property
+    def node(self) -> int:
+        """The selected template: the arg max, or the node of least expected distance."""
+        return int(choose(self.logits, self.temperature, self.distances))
+
+    @property
+    def decision(self) -> str:
+        return "argmax" if self.distances is None else "expected_distance"
+
+    def probability(self, node: int) -> float:
+        """Calibrated softmax probability of ``node``, ``softmax(logits / T)[node]``."""
+        return float(softmax(self.logits, self.temperature)[node])
+
+    @property
     def confidence(self) -> float:
-        """Calibrated softmax probability of the selected template, ``softmax(logits / T)[node]``."""
-        z = self.logits.astype(np.float64) / self.temperature
-        z = z - float(np.max(z))
-        p = np.exp(z)
-        return float(p[self.node] / p.sum())
+        """Calibrated softmax probability of the selected template."""
+        return self.probability(self.node)
 
 
 def with_mirrors(images: np.ndarray) -> np.ndarray:
@@ -81,6 +94,13 @@ class LoadedModel:
     batcher: HeadsBatcher | None = None
     #: the photo path's encoder where the bundle ships one (``manifest.inference.photo``)
     photo_encoder: ort.InferenceSession | None = None
+    #: the graph's ``decision.distance_matrix`` where a path decides by expected distance
+    distances: np.ndarray | None = None
+
+    def distances_for(self, photo: bool) -> np.ndarray | None:
+        """The graph's distance matrix where the clean or the photo path decides by expected
+        distance (``service.inference.decision``), else None (the arg max)."""
+        return self.distances if self.manifest.decision_for(photo) == "expected_distance" else None
 
     @property
     def providers(self) -> list[str]:
@@ -145,4 +165,6 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
     return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
                        graph=graph, encoder=create_session(folder / ENCODER, config), classifier=classifier,
                        regressor=regressor, dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp), decoder=decoder,
-                       batcher=batcher, photo_encoder=photo)
+                       batcher=batcher, photo_encoder=photo,
+                       distances=distance_matrix(graph) if "expected_distance" in (
+                           manifest.decision_for(False), manifest.decision_for(True)) else None)

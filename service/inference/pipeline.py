@@ -188,7 +188,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
         kappa_all = model.regress(latent)
         watch.lap("regressor")
     logits, kappa = merge_mirrors(logits_all, model.mirror)[0], merge_mirrors(kappa_all, model.mirror)[0]
-    prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.temperature_for(photo_path))
+    prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.temperature_for(photo_path),
+                            distances=model.distances_for(photo_path))
     node = prediction.node
     projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)  # once, kept for the answer
     mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node))
@@ -220,6 +221,7 @@ def result_json(result: ReconstructResult) -> dict[str, Any]:
         "template_index": p.node,
         "template_name": result.model.graph.nodes[p.node].name,
         "template_confidence": p.confidence,
+        "decision": {"rule": p.decision, "argmax_index": p.argmax, "argmax_confidence": p.probability(p.argmax)},
         "ffd_displacements": np.round(kappa[:96].reshape(32, 3), 7).tolist(),
         "alphas": np.round(kappa[96:], 7).tolist(),
         "projection": {"dp_clipped": int(np.sum(np.abs(kappa[:96] - p.kappa[:96]) > 1e-7)),

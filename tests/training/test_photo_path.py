@@ -272,3 +272,72 @@ def test_the_command_writes_the_new_version_and_its_report_from_one_evaluation(t
     count = json.loads((S.tiny_photo_data() / "manifest.json").read_text())["count"]
     assert f"`{S.tiny_photo_data()}`: {count} samples" in text  # the evaluated set's own size
     assert f"photo-path: {report / 'report.md'}" in capsys.readouterr().out
+
+
+def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(with_photo_path, tmp_path, capsys):
+    from service.bundle import read_manifest
+    from service.errors import InvalidBundle
+    from service.inference.decision import choose, distance_matrix
+    from service.inference.model import load_model
+    from service.inference.pipeline import ImageLimits, reconstruct_image, result_json
+    from service.inference.sessions import SessionConfig
+    from training.cli import main
+    from training.data.dataset import load_dataset
+    from training.evaluation.evaluate import EvalSettings, OnnxBundle, evaluate_bundle
+
+    assert main(["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--data",
+                 str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.5-ed", "--geometry-limit", "3",
+                 "--workers", "1", "--report", str(tmp_path / "report")]) == 0
+    out = tmp_path / S.CATEGORY / "0.0.5-ed"
+    assert "least expected distance" in (tmp_path / "report" / "report.md").read_text()
+    manifest, before = (json.loads((b / "manifest.json").read_text()) for b in (out, with_photo_path))
+    for name, sha in before["files"].items():  # every file byte for byte
+        assert manifest["files"][name] == sha and (out / name).read_bytes() == (with_photo_path / name).read_bytes()
+    assert manifest["inference"]["photo"]["decision"] == "expected_distance"
+    assert manifest["inference"]["photo"]["temperature"] == before["inference"]["photo"]["temperature"]
+    assert manifest["training"]["source"]["kind"] == "decision"
+    assert manifest["training"]["source"]["bundle_version"] == before["version"]
+    assert "decide:" in capsys.readouterr().out
+    # the evaluation serves the photo-like pictures by the rule, the clean ones by the arg max
+    test = load_dataset(S.tiny_photo_data()).test()
+    photo = test.background != 0
+    logits = OnnxBundle(out).infer(test.images, photo=photo)["logits"]
+    graph = OnnxBundle(out).graph
+    want = logits.argmax(axis=1)
+    want[photo] = choose(logits[photo], manifest["inference"]["photo"]["temperature"], distance_matrix(graph))
+    ev = evaluate_bundle(out, S.tiny_photo_data(), settings=EvalSettings(n_points=2000, geometry_limit=3, workers=1),
+                         progress=False)
+    np.testing.assert_array_equal(ev.samples["predicted"], want)
+    assert ev.metrics["accuracy"] == pytest.approx(float(np.mean(want == test.index)))
+    assert ev.metrics["decision"]["argmax_accuracy"] == pytest.approx(float(np.mean(logits.argmax(1) == test.index)))
+    # the service: the photo path answers by the rule and says what the arg max was
+    config = SessionConfig(intra_op_threads=1, batching=False)
+    model = load_model(out, config)
+    rng = np.random.default_rng(3)
+    picture = rng.integers(0, 120, (220, 220)).astype(np.uint8)
+    picture[60:160, 50:170] = 230
+    limits = ImageLimits(max_bytes=1 << 24, max_pixels=1 << 24)
+    answer = reconstruct_image(model, _png(picture), background="auto", limits=limits)
+    assert answer.encoder == "photo" and answer.prediction.distances is not None
+    body = result_json(answer)
+    assert body["decision"]["rule"] == "expected_distance"
+    assert body["template_index"] == int(choose(answer.prediction.logits, answer.prediction.temperature,
+                                                distance_matrix(graph)))
+    assert body["decision"]["argmax_index"] == int(np.argmax(answer.prediction.logits))
+    clean = reconstruct_image(model, _png(test.images[int(np.flatnonzero(~photo)[0])]), background="auto",
+                              limits=limits)
+    assert clean.encoder == "clean" and clean.prediction.distances is None  # the clean path keeps the arg max
+    # refused: the same rule again, a bundle without a photo path, a bad rule
+    assert main(["decide", str(out), "--photo-decision", "expected_distance", "--data", str(S.tiny_photo_data()),
+                 "--out", str(tmp_path), "--version", "0.0.6"]) == 2
+    assert "already decides by expected_distance" in capsys.readouterr().err
+    assert main(["decide", str(S.tiny_bundle()), "--photo-decision", "expected_distance", "--data",
+                 str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.7"]) == 2
+    assert "no photo path" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / S.CATEGORY).iterdir()) == ["0.0.5-ed"]  # nothing else left behind
+    broken = json.loads((out / "manifest.json").read_text())
+    broken["inference"]["photo"]["decision"] = "median"
+    (tmp_path / "broken").mkdir()
+    (tmp_path / "broken" / "manifest.json").write_text(json.dumps(broken))
+    with pytest.raises(InvalidBundle, match="decision"):
+        read_manifest(tmp_path / "broken")

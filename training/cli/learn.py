@@ -173,6 +173,12 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
         encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None))
 
 
+def cmd_decide(args: argparse.Namespace) -> int:
+    from training.learn.decision import decide_bundle
+
+    return _new_encoder_version(args, "decide", decide_bundle, args.photo_decision)
+
+
 def _report_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--report", type=Path, default=None,
                         help="also write the new version's evaluation report here (as image2mesh evaluate does)")
@@ -274,3 +280,18 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ph.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
     _report_options(ph)
     ph.set_defaults(func=cmd_photo_path)
+
+    dc = sub.add_parser("decide", help="a new version of a bundle whose photo path answers by another decision rule "
+                                       "(service.inference.decision), measured again on a photo data set")
+    dc.add_argument("bundle", type=Path, help="a bundle with a photo path (its files are kept)")
+    dc.add_argument("--photo-decision", choices=("argmax", "expected_distance"), required=True,
+                    help="argmax: the classifier's most probable template; expected_distance: the template of least "
+                         "expected distance to the truth under the calibrated probabilities")
+    dc.add_argument("--data", type=Path, required=True,
+                    help="a data set of the bundle's graph with evaluation splits (image2mesh data --eval-count N)")
+    dc.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    dc.add_argument("--version", required=True, help="the new version's label")
+    dc.add_argument("--geometry-limit", type=int, default=300, help="meshes measured a split (0: all; default 300)")
+    dc.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
+    _report_options(dc)
+    dc.set_defaults(func=cmd_decide)

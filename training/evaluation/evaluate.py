@@ -7,8 +7,10 @@ GrabCut, lands in ``metrics["splits"]["photo"]``; the report shows Table 1 on bo
 figure from the photo-like split. Sets without them are evaluated on their test split, as before.
 
 Inference goes through the bundle's ONNX files in onnxruntime and the NumPy
-``service.geometry.reconstruct`` (no torch, no training code): node ``c = argmax(logits)``,
-then ``reconstruct(graph, c, kappa, blend gain, node c's shrink gain)`` whose three stages are
+``service.geometry.reconstruct`` (no torch, no training code): node ``c = argmax(logits)`` (or,
+for the photo path of a bundle that decides by expected distance, ``service.inference.decision``'s
+choice; ``metrics["decision"]`` then holds the arg max's accuracy beside it), then
+``reconstruct(graph, c, kappa, blend gain, node c's shrink gain)`` whose three stages are
 the three methods compared (with node shrink gains, ``service.geometry.blend``, both deforming
 stages start from the shrunk kappa),
 
@@ -46,6 +48,7 @@ from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
 from service.imaging.preprocess import encoder_input, to_network_input
+from service.inference.decision import choose, distance_matrix
 from service.inference.model import merge_mirrors, with_mirrors
 from service.inference.novelty import raw_errors
 from training.data.dataset import Dataset, eval_splits, load_dataset
@@ -121,6 +124,17 @@ class OnnxBundle:
         self.photo_input = inference.encoder_reads(photo=True)
         #: the dP bounds kappa is projected onto (``service.geometry.blend.project_kappa``), as served
         self.dp_bounds = prior.dp_bounds(self.graph.pairwise_dp)
+        #: the photo path's decision rule and temperature (``service.inference.decision``)
+        self.photo_decision = inference.photo.decision if inference.photo else "argmax"
+        self.photo_temperature = inference.photo.temperature if inference.photo else 1.0
+
+    def choose(self, logits: np.ndarray, photo: np.ndarray | None = None) -> np.ndarray:
+        """(N,) int64: the node the service answers with for each row of ``logits`` (N, K): the arg
+        max, or on the photo path's rows (``photo``, where the bundle has one) its decision rule."""
+        chosen = logits.argmax(axis=1).astype(np.int64)
+        if self.photo_decision == "expected_distance" and self.has_photo_path and photo is not None and photo.any():
+            chosen[photo] = choose(logits[photo], self.photo_temperature, distance_matrix(self.graph))
+        return chosen
 
     def shrink(self, node: int) -> float:
         """The node shrink gain of node ``node``."""
@@ -319,7 +333,8 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     if len(test) == 0:
         raise EvaluationError(f"{data_dir}: the {split or 'test'} split is empty")
     out = model.infer(test.images, settings.batch_size, photo=test.background != 0)
-    predicted = out["logits"].argmax(axis=1).astype(np.int64)
+    predicted = model.choose(out["logits"], test.background != 0)
+    argmax = out["logits"].argmax(axis=1)
     kappa_pred = out["kappa"].astype(np.float64)
     n = len(test)
     chosen = np.arange(n)
@@ -343,6 +358,9 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     if (lost := test.background == 4).any():  # photo-like pictures whose GrabCut cut-out was lost
         metrics["cutouts_kept"] = _on_kept(test, predicted, ~lost, is_measured, dist, ious)
     metrics["split"] = split or "test"
+    if model.photo_decision != "argmax" and (test.background != 0).any():
+        metrics["decision"] = {"rule": model.photo_decision, "argmax_accuracy": float(np.mean(argmax == test.index)),
+                               "changed": float(np.mean(argmax != predicted))}
     metrics["blend_gain"] = model.blend_gain
     metrics["mirror"] = model.mirror
     if "cae_se" not in out:

@@ -150,6 +150,17 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
         text += [f"Its softmax temperature **T = {photo['temperature']:.3f}**, fitted by NLL on those pictures: "
                  f"ECE {fitted['ece']['before']:.4f} -> {fitted['ece']['after']:.4f}, NLL "
                  f"{fitted['nll']['before']:.4f} -> {fitted['nll']['after']:.4f}.", ""]
+    if photo.get("decision", "argmax") != "argmax":
+        photo_split = manifest.get("metrics", {}).get("splits", {}).get("photo", {})
+        rule = photo_split.get("decision", {})
+        argmax = rule.get("argmax_accuracy")
+        text += [f"It answers with the template of **least expected distance** to the truth "
+                 f"(`inference.photo.decision = {photo['decision']}`, `service.inference.decision`), not the "
+                 f"classifier's arg max"
+                 + (f": on the photo-like split the served template is the true node for "
+                    f"{100 * photo_split.get('accuracy', 0):.2f} % of the pictures, the arg max for "
+                    f"{100 * argmax:.2f} %, and {100 * rule.get('changed', 0):.1f} % of the answers changed."
+                    if argmax is not None else "."), ""]
     return text
 
 

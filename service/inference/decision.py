@@ -1,0 +1,49 @@
+"""Which template to answer with (a bundle's ``inference.photo.decision``).
+
+- ``argmax``: the classifier's most probable node, the paper's rule (and the clean path's).
+- ``expected_distance``: the node c of least expected distance to the truth, sum_k p_k D[k, c],
+  with p the calibrated softmax (the path's temperature) and D the graph's distances between its
+  models (``distance_matrix``). Where the classifier is sure it is the arg max; where it hesitates
+  between far-apart nodes (a photo's cut-out lost its legs: a bar stool or a club chair?) it is
+  the node that stays close to all of them, and where it spreads its belief over the whole graph
+  the graph's most central model. A wrong but central template deforms into a plausible object;
+  a wrong and outlying one does not. It trades index accuracy for mesh distance (docs/photo-training.md, "Deciding by expected distance").
+"""
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+from service.geometry.graph import CategoryGraph
+
+Decision = Literal["argmax", "expected_distance"]
+DECISIONS: tuple[Decision, ...] = ("argmax", "expected_distance")
+
+
+def distance_matrix(graph: CategoryGraph) -> np.ndarray:
+    """(K, K) float64, symmetric, zero diagonal: the two-sided surface distance between the
+    graph's models as they are (``pairwise_error_initial``; after the FFD fit, ``pairwise_error``,
+    for a graph without it), the mean of the two directions."""
+    d = graph.pairwise_error_initial if graph.pairwise_error_initial is not None else graph.pairwise_error
+    d = np.asarray(d, np.float64)
+    d = 0.5 * (d + d.T)
+    np.fill_diagonal(d, 0.0)
+    return d
+
+
+def softmax(logits: np.ndarray, temperature: float = 1.0) -> np.ndarray:
+    """softmax(logits / temperature) over the last axis, float64."""
+    z = np.asarray(logits, np.float64) / temperature
+    z = z - z.max(axis=-1, keepdims=True)
+    p = np.exp(z)
+    return p / p.sum(axis=-1, keepdims=True)
+
+
+def choose(logits: np.ndarray, temperature: float = 1.0, distances: np.ndarray | None = None) -> np.ndarray:
+    """The chosen node of each row of ``logits`` (..., K), int64 (...): the arg max without
+    ``distances``, else the node of least expected distance (module docstring)."""
+    logits = np.asarray(logits)
+    if distances is None:
+        return np.argmax(logits, axis=-1).astype(np.int64)
+    return np.argmin(softmax(logits, temperature) @ distances, axis=-1).astype(np.int64)

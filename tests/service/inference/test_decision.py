@@ -1,0 +1,59 @@
+"""``service.inference.decision``: the arg max where the classifier is sure, the node closest to
+all it hesitates between where it is not; the graph's own distances, symmetric."""
+import numpy as np
+import pytest
+
+from service.inference.decision import choose, distance_matrix, softmax
+from service.inference.model import Prediction
+
+# four nodes on a line at 0, 1, 2, 10: node 1 is central, node 3 an outlier
+POSITIONS = np.array([0.0, 1.0, 2.0, 10.0])
+D = np.abs(POSITIONS[:, None] - POSITIONS[None, :])
+
+
+def test_without_distances_it_is_the_arg_max():
+    logits = np.random.default_rng(0).normal(size=(20, 4))
+    np.testing.assert_array_equal(choose(logits), logits.argmax(axis=1))
+    np.testing.assert_array_equal(choose(logits, 2.0, None), logits.argmax(axis=1))
+
+
+def test_a_sure_classifier_keeps_its_node_a_hesitant_one_gets_the_node_close_to_all():
+    sure = np.log(np.array([0.01, 0.01, 0.01, 0.97]))
+    assert choose(sure, 1.0, D) == 3  # the outlier itself, when it is the answer
+    # 0.4 on the outlier, 0.6 spread over the other three: the arg max says outlier, the expected
+    # distance says node 2 (risk of 3: 0.6 * (10 + 9 + 8) / 3 = 5.4; of 2: 0.2 * 3 + 0.4 * 8 = 3.8)
+    torn = np.log(np.array([0.2, 0.2, 0.2, 0.4]))
+    assert np.argmax(torn) == 3 and choose(torn, 1.0, D) == 2
+    risk = softmax(torn) @ D
+    assert risk.argmin() == 2 and risk[2] < risk[3]
+    # a flat belief: the graph's most central node (least summed distance)
+    assert choose(np.zeros(4), 1.0, D) == int(np.argmin(D.sum(axis=0)))
+    # a higher temperature spreads the belief, so it moves away from the arg max sooner
+    leaning = np.array([0.0, 0.0, 0.0, 1.5])
+    assert choose(leaning, 0.5, D) == 3 and choose(leaning, 5.0, D) != 3
+
+
+def test_rows_are_chosen_one_by_one():
+    logits = np.log(np.array([[0.01, 0.01, 0.01, 0.97], [0.2, 0.2, 0.2, 0.4]]))
+    np.testing.assert_array_equal(choose(logits, 1.0, D), [3, 2])
+
+
+def test_the_prediction_answers_with_the_rule_and_keeps_the_arg_max():
+    torn = np.log(np.array([0.2, 0.2, 0.2, 0.4], np.float32))
+    kappa = np.zeros(100, np.float32)
+    plain, deciding = Prediction(torn, kappa), Prediction(torn, kappa, distances=D)
+    assert plain.node == plain.argmax == 3 and plain.decision == "argmax"
+    assert deciding.node == 2 and deciding.argmax == 3 and deciding.decision == "expected_distance"
+    assert deciding.confidence == pytest.approx(0.2) and deciding.probability(3) == pytest.approx(0.4)
+
+
+class _Graph:
+    def __init__(self, initial):
+        self.pairwise_error = np.array([[0.0, 1.0], [3.0, 0.0]], np.float32)
+        self.pairwise_error_initial = initial
+
+
+def test_the_distances_are_the_graph_s_before_the_fit_both_ways():
+    d = distance_matrix(_Graph(np.array([[0.5, 2.0], [4.0, 0.5]], np.float32)))
+    np.testing.assert_allclose(d, [[0.0, 3.0], [3.0, 0.0]])
+    np.testing.assert_allclose(distance_matrix(_Graph(None)), [[0.0, 2.0], [2.0, 0.0]])  # an older graph
