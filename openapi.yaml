@@ -969,6 +969,13 @@ components:
           description: 'how node c was chosen: argmax, the classifier''s most probable node; expected_distance,
             the node of least expected distance to the truth under the calibrated probabilities (the photo
             path of a bundle whose manifest inference.photo.decision says so)'
+        candidates:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Candidates
+          description: 'with expected_distance: the choice was among the classifier''s this many most
+            probable nodes (null: among all)'
         argmax_index:
           type: integer
           title: Argmax Index

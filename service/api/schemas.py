@@ -93,6 +93,8 @@ class DecisionPublic(BaseModel):
         description="how node c was chosen: argmax, the classifier's most probable node; expected_distance, the "
                     "node of least expected distance to the truth under the calibrated probabilities (the photo "
                     "path of a bundle whose manifest inference.photo.decision says so)")
+    candidates: int | None = Field(None, description="with expected_distance: the choice was among the classifier's "
+                                                     "this many most probable nodes (null: among all)")
     argmax_index: int = Field(description="the classifier's most probable node (node c under argmax)")
     argmax_confidence: float = Field(description="its calibrated probability")
 

@@ -180,6 +180,9 @@ class PhotoPathSpec(_Open):
     #: which template the photo path answers with (``service.inference.decision``): the
     #: classifier's arg max, or the node of least expected distance to the truth
     decision: Literal["argmax", "expected_distance"] = "argmax"
+    #: with ``expected_distance``: choose among the classifier's this many most probable nodes
+    #: (absent: among all)
+    decision_candidates: int | None = Field(default=None, ge=1)
 
 
 class InferenceSpec(_Open):
@@ -260,6 +263,10 @@ class BundleManifest(_Open):
     def decision_for(self, photo: bool) -> str:
         """The decision rule (``service.inference.decision``) of the clean or the photo path."""
         return self.inference.photo.decision if photo and self.inference.photo else "argmax"
+
+    def candidates_for(self, photo: bool) -> int | None:
+        """How many of the most probable nodes the decision rule chooses among (None: all)."""
+        return self.inference.photo.decision_candidates if photo and self.inference.photo else None
 
     def novelty_for(self, photo: bool) -> NoveltySpec:
         """The novelty score's spec of the clean or the photo path."""

@@ -7,7 +7,10 @@
   between far-apart nodes (a photo's cut-out lost its legs: a bar stool or a club chair?) it is
   the node that stays close to all of them, and where it spreads its belief over the whole graph
   the graph's most central model. A wrong but central template deforms into a plausible object;
-  a wrong and outlying one does not. It trades index accuracy for mesh distance (docs/photo-training.md, "Deciding by expected distance").
+  a wrong and outlying one does not. With ``candidates`` k, the choice is among the classifier's
+  k most probable nodes only, so that the answer still follows the picture (over all K nodes a
+  hesitant classifier's answers gather on a few central models). It trades index accuracy for
+  mesh distance (docs/photo-training.md, "Deciding by expected distance").
 """
 from __future__ import annotations
 
@@ -40,10 +43,20 @@ def softmax(logits: np.ndarray, temperature: float = 1.0) -> np.ndarray:
     return p / p.sum(axis=-1, keepdims=True)
 
 
-def choose(logits: np.ndarray, temperature: float = 1.0, distances: np.ndarray | None = None) -> np.ndarray:
+def choose(logits: np.ndarray, temperature: float = 1.0, distances: np.ndarray | None = None,
+           candidates: int | None = None) -> np.ndarray:
     """The chosen node of each row of ``logits`` (..., K), int64 (...): the arg max without
-    ``distances``, else the node of least expected distance (module docstring)."""
+    ``distances``, else the node of least expected distance, among the ``candidates`` most
+    probable nodes where given (module docstring)."""
     logits = np.asarray(logits)
     if distances is None:
         return np.argmax(logits, axis=-1).astype(np.int64)
-    return np.argmin(softmax(logits, temperature) @ distances, axis=-1).astype(np.int64)
+    p = softmax(logits, temperature)
+    risk = p @ distances
+    if candidates is not None and candidates < p.shape[-1]:
+        # ranks by probability, ties to the lower index as argmax breaks them
+        order = np.argsort(-p, axis=-1, kind="stable")
+        outside = np.ones(p.shape, bool)
+        np.put_along_axis(outside, order[..., :candidates], False, axis=-1)
+        risk = np.where(outside, np.inf, risk)
+    return np.argmin(risk, axis=-1).astype(np.int64)

@@ -35,6 +35,8 @@ class Prediction:
     kappa: np.ndarray
     temperature: float = 1.0
     distances: np.ndarray | None = None
+    #: with ``distances``: choose among this many most probable nodes (None: all)
+    candidates: int | None = None
 
     @property
     def argmax(self) -> int:
@@ -44,7 +46,7 @@ class Prediction:
     @property
     def node(self) -> int:
         """The selected template: the arg max, or the node of least expected distance."""
-        return int(choose(self.logits, self.temperature, self.distances))
+        return int(choose(self.logits, self.temperature, self.distances, self.candidates))
 
     @property
     def decision(self) -> str:

@@ -285,7 +285,7 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
     from training.data.dataset import load_dataset
     from training.evaluation.evaluate import EvalSettings, OnnxBundle, evaluate_bundle
 
-    assert main(["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--data",
+    assert main(["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--candidates", "3", "--data",
                  str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.5-ed", "--geometry-limit", "3",
                  "--workers", "1", "--report", str(tmp_path / "report")]) == 0
     out = tmp_path / S.CATEGORY / "0.0.5-ed"
@@ -294,6 +294,7 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
     for name, sha in before["files"].items():  # every file byte for byte
         assert manifest["files"][name] == sha and (out / name).read_bytes() == (with_photo_path / name).read_bytes()
     assert manifest["inference"]["photo"]["decision"] == "expected_distance"
+    assert manifest["inference"]["photo"]["decision_candidates"] == 3
     assert manifest["inference"]["photo"]["temperature"] == before["inference"]["photo"]["temperature"]
     assert manifest["training"]["source"]["kind"] == "decision"
     assert manifest["training"]["source"]["bundle_version"] == before["version"]
@@ -304,7 +305,7 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
     logits = OnnxBundle(out).infer(test.images, photo=photo)["logits"]
     graph = OnnxBundle(out).graph
     want = logits.argmax(axis=1)
-    want[photo] = choose(logits[photo], manifest["inference"]["photo"]["temperature"], distance_matrix(graph))
+    want[photo] = choose(logits[photo], manifest["inference"]["photo"]["temperature"], distance_matrix(graph), 3)
     ev = evaluate_bundle(out, S.tiny_photo_data(), settings=EvalSettings(n_points=2000, geometry_limit=3, workers=1),
                          progress=False)
     np.testing.assert_array_equal(ev.samples["predicted"], want)
@@ -322,15 +323,19 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
     body = result_json(answer)
     assert body["decision"]["rule"] == "expected_distance"
     assert body["template_index"] == int(choose(answer.prediction.logits, answer.prediction.temperature,
-                                                distance_matrix(graph)))
+                                                distance_matrix(graph), 3))
+    assert body["template_index"] in np.argsort(-answer.prediction.logits)[:3] and body["decision"]["candidates"] == 3
     assert body["decision"]["argmax_index"] == int(np.argmax(answer.prediction.logits))
     clean = reconstruct_image(model, _png(test.images[int(np.flatnonzero(~photo)[0])]), background="auto",
                               limits=limits)
     assert clean.encoder == "clean" and clean.prediction.distances is None  # the clean path keeps the arg max
     # refused: the same rule again, a bundle without a photo path, a bad rule
-    assert main(["decide", str(out), "--photo-decision", "expected_distance", "--data", str(S.tiny_photo_data()),
-                 "--out", str(tmp_path), "--version", "0.0.6"]) == 2
-    assert "already decides by expected_distance" in capsys.readouterr().err
+    assert main(["decide", str(out), "--photo-decision", "expected_distance", "--candidates", "3", "--data",
+                 str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.6"]) == 2
+    assert "already decides by expected_distance among 3" in capsys.readouterr().err
+    assert main(["decide", str(out), "--photo-decision", "argmax", "--candidates", "3", "--data",
+                 str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.6"]) == 2
+    assert "candidates goes with expected_distance" in capsys.readouterr().err
     assert main(["decide", str(S.tiny_bundle()), "--photo-decision", "expected_distance", "--data",
                  str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.7"]) == 2
     assert "no photo path" in capsys.readouterr().err

@@ -174,9 +174,9 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
 
 
 def cmd_decide(args: argparse.Namespace) -> int:
-    from training.learn.decision import decide_bundle
+    from training.learn.decision import DecisionConfig, decide_bundle
 
-    return _new_encoder_version(args, "decide", decide_bundle, args.photo_decision)
+    return _new_encoder_version(args, "decide", decide_bundle, DecisionConfig(args.photo_decision, args.candidates))
 
 
 def _report_options(parser: argparse.ArgumentParser) -> None:
@@ -287,6 +287,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     dc.add_argument("--photo-decision", choices=("argmax", "expected_distance"), required=True,
                     help="argmax: the classifier's most probable template; expected_distance: the template of least "
                          "expected distance to the truth under the calibrated probabilities")
+    dc.add_argument("--candidates", type=int, default=None, metavar="K",
+                    help="with expected_distance: choose among the classifier's K most probable templates only "
+                         "(default: among all)")
     dc.add_argument("--data", type=Path, required=True,
                     help="a data set of the bundle's graph with evaluation splits (image2mesh data --eval-count N)")
     dc.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")

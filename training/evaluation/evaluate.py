@@ -127,13 +127,15 @@ class OnnxBundle:
         #: the photo path's decision rule and temperature (``service.inference.decision``)
         self.photo_decision = inference.photo.decision if inference.photo else "argmax"
         self.photo_temperature = inference.photo.temperature if inference.photo else 1.0
+        self.photo_candidates = inference.photo.decision_candidates if inference.photo else None
 
     def choose(self, logits: np.ndarray, photo: np.ndarray | None = None) -> np.ndarray:
         """(N,) int64: the node the service answers with for each row of ``logits`` (N, K): the arg
         max, or on the photo path's rows (``photo``, where the bundle has one) its decision rule."""
         chosen = logits.argmax(axis=1).astype(np.int64)
         if self.photo_decision == "expected_distance" and self.has_photo_path and photo is not None and photo.any():
-            chosen[photo] = choose(logits[photo], self.photo_temperature, distance_matrix(self.graph))
+            chosen[photo] = choose(logits[photo], self.photo_temperature, distance_matrix(self.graph),
+                                   self.photo_candidates)
         return chosen
 
     def shrink(self, node: int) -> float:
@@ -359,7 +361,8 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
         metrics["cutouts_kept"] = _on_kept(test, predicted, ~lost, is_measured, dist, ious)
     metrics["split"] = split or "test"
     if model.photo_decision != "argmax" and (test.background != 0).any():
-        metrics["decision"] = {"rule": model.photo_decision, "argmax_accuracy": float(np.mean(argmax == test.index)),
+        metrics["decision"] = {"rule": model.photo_decision, "candidates": model.photo_candidates,
+                               "argmax_accuracy": float(np.mean(argmax == test.index)),
                                "changed": float(np.mean(argmax != predicted))}
     metrics["blend_gain"] = model.blend_gain
     metrics["mirror"] = model.mirror

@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -22,33 +23,50 @@ class DecisionError(Image2MeshError):
     """A bundle or data set ``decide`` cannot make a new version from."""
 
 
-def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, decision: str, *,
+@dataclass(frozen=True)
+class DecisionConfig:
+    """The photo path's rule (``service.inference.decision.DECISIONS``) and, for
+    ``expected_distance``, how many of the most probable nodes it chooses among (None: all)."""
+
+    rule: str = "expected_distance"
+    candidates: int | None = None
+
+
+def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config: DecisionConfig, *,
                   evaluate: Callable[[Path, Path], dict[str, Any]] | None = None) -> Path:
-    """``out_root/<category>/<version>``: ``bundle`` whose photo path decides by ``decision``
+    """``out_root/<category>/<version>``: ``bundle`` whose photo path decides by ``config``
     (module docstring); ``evaluate(bundle, data)`` gives its metrics (default:
     ``training.learn.distill.evaluate_metrics``)."""
     from service.serving import validate_bundle
     from training.learn.distill import evaluate_metrics
 
+    decision, candidates = config.rule, config.candidates
     if decision not in DECISIONS:
         raise DecisionError(f"decision must be one of {', '.join(DECISIONS)}, got {decision!r}")
+    if candidates is not None and (decision != "expected_distance" or candidates < 1):
+        raise DecisionError(f"candidates goes with expected_distance and is at least 1, got {candidates}")
     bundle = Path(bundle)
     previous = read_manifest(bundle)
     if PHOTO_ENCODER not in previous.files:
         raise DecisionError(f"{bundle}: no photo path ({PHOTO_ENCODER}) to decide for; "
                             "add one with image2mesh photo-path")
-    if previous.inference.photo is not None and previous.inference.photo.decision == decision:
-        raise DecisionError(f"{bundle}: its photo path already decides by {decision}")
+    before = previous.inference.photo
+    if before is not None and (before.decision, before.decision_candidates) == (decision, candidates):
+        raise DecisionError(f"{bundle}: its photo path already decides by {decision}"
+                            + (f" among {candidates}" if candidates else ""))
     if not (Path(data) / "manifest.json").is_file():
         raise DecisionError(f"{data}: no data set (manifest.json) to measure the new version on")
     t0 = time.perf_counter()
     with new_version(bundle, out_root, version) as (staging, manifest):
         manifest["inference"]["photo"]["decision"] = decision
+        manifest["inference"]["photo"].pop("decision_candidates", None)
+        if candidates is not None:
+            manifest["inference"]["photo"]["decision_candidates"] = candidates
         manifest.update(version=version, created_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         manifest["training"]["source"] = {"kind": "decision", "from": manifest["training"].get("source"),
                                           "bundle_version": previous.version,
-                                          "decision": {"before": previous.inference.photo.decision if
-                                                       previous.inference.photo else "argmax", "after": decision}}
+                                          "decision": {"before": before.decision if before else "argmax",
+                                                       "after": decision, "candidates": candidates}}
         if "size_options" in manifest:  # measured on the files, kept byte for byte
             manifest["size_options"].setdefault("measured_on_version", previous.version)
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))

@@ -57,3 +57,19 @@ def test_the_distances_are_the_graph_s_before_the_fit_both_ways():
     d = distance_matrix(_Graph(np.array([[0.5, 2.0], [4.0, 0.5]], np.float32)))
     np.testing.assert_allclose(d, [[0.0, 3.0], [3.0, 0.0]])
     np.testing.assert_allclose(distance_matrix(_Graph(None)), [[0.0, 2.0], [2.0, 0.0]])  # an older graph
+
+
+def test_candidates_keep_the_choice_among_the_most_probable_nodes():
+    # belief mostly on the two ends: over all nodes a middle node wins, among the top 2 an end
+    ends = np.log(np.array([0.45, 0.05, 0.05, 0.45]))
+    assert choose(ends, 1.0, D) in (1, 2)
+    assert choose(ends, 1.0, D, candidates=2) in (0, 3)
+    assert choose(ends, 1.0, D, candidates=1) == np.argmax(ends)  # one candidate: the arg max
+    torn = np.log(np.array([0.2, 0.2, 0.2, 0.4]))
+    assert choose(torn, 1.0, D, candidates=4) == choose(torn, 1.0, D) == 2
+    logits = np.random.default_rng(1).normal(size=(50, 4)) * 3
+    for k in (1, 2, 3):
+        picked = choose(logits, 1.0, D, candidates=k)
+        top = np.argsort(-logits, axis=1)[:, :k]
+        assert all(picked[i] in top[i] for i in range(len(logits)))
+    assert Prediction(ends.astype(np.float32), np.zeros(100, np.float32), distances=D, candidates=2).node in (0, 3)
