@@ -121,11 +121,12 @@ def _bundle(root: Path | None, category: str):
 
 def _reconstruct_all(model, images: np.ndarray, photo: bool) -> list[tuple[np.ndarray, np.ndarray, int]]:
     """The meshes of ``images``; ``photo``: cut out from a background (GrabCut), so served through
-    the bundle's photo path where it has one."""
-    out = model.infer(images, photo=np.full(len(images), photo))
+    the bundle's photo path where it has one, and answered by its decision rule as served."""
+    rows = np.full(len(images), photo)
+    out = model.infer(images, photo=rows)
     result = []
-    for logits, kappa in zip(out["logits"], out["kappa"], strict=True):
-        c = int(np.argmax(logits))
+    for c, kappa in zip(model.choose(out["logits"], rows), out["kappa"], strict=True):
+        c = int(c)
         rec = reconstruct(model.graph, c, kappa, model.blend_gain, model.shrink(c), model.dp_bounds)
         result.append((rec.final, rec.faces, c))
     return result
