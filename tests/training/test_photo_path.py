@@ -287,9 +287,10 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
 
     assert main(["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--candidates", "3", "--data",
                  str(S.tiny_photo_data()), "--out", str(tmp_path), "--version", "0.0.5-ed", "--geometry-limit", "3",
-                 "--workers", "1", "--report", str(tmp_path / "report")]) == 0
+                 "--workers", "1", "--report", str(tmp_path / "report"), "--compare", str(with_photo_path)]) == 0
     out = tmp_path / S.CATEGORY / "0.0.5-ed"
-    assert "least expected distance" in (tmp_path / "report" / "report.md").read_text()
+    report = (tmp_path / "report" / "report.md").read_text()
+    assert "least expected distance" in report and "expected-distance decision among the top 3" in report
     manifest, before = (json.loads((b / "manifest.json").read_text()) for b in (out, with_photo_path))
     for name, sha in before["files"].items():  # every file byte for byte
         assert manifest["files"][name] == sha and (out / name).read_bytes() == (with_photo_path / name).read_bytes()

@@ -214,7 +214,11 @@ def _options(manifest: dict[str, Any]) -> str:
     if photo_path := (manifest.get("inference") or {}).get("photo"):
         widths = ((manifest.get("training") or {}).get("photo_path") or {}).get("config", {}).get("encoder_channels")
         wide = f", {widths[0]} / {widths[1]} / 32 channels" if widths else ""
-        parts.append(f"photo path ({photo_path.get('input', 'grey')}{wide})")
+        rule = ""
+        if photo_path.get("decision", "argmax") != "argmax":
+            k = photo_path.get("decision_candidates")
+            rule = ", expected-distance decision" + (f" among the top {k}" if k else "")
+        parts.append(f"photo path ({photo_path.get('input', 'grey')}{wide}{rule})")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("mirror augmentation", cfg.get("mirror_augment")),
                                     ("clean-render CAE targets", cfg.get("cae_target") == "clean"
