@@ -10,6 +10,7 @@ partly independent, so the average is the better estimate of both.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -43,9 +44,9 @@ class Prediction:
         """The classifier's most probable template."""
         return int(np.argmax(self.logits))
 
-    @property
+    @cached_property
     def node(self) -> int:
-        """The selected template: the arg max, or the node of least expected distance."""
+        """The selected template: the arg max, or the node of least expected distance (once)."""
         return int(choose(self.logits, self.temperature, self.distances, self.candidates))
 
     @property
@@ -168,5 +169,4 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
                        graph=graph, encoder=create_session(folder / ENCODER, config), classifier=classifier,
                        regressor=regressor, dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp), decoder=decoder,
                        batcher=batcher, photo_encoder=photo,
-                       distances=distance_matrix(graph) if "expected_distance" in (
-                           manifest.decision_for(False), manifest.decision_for(True)) else None)
+                       distances=distance_matrix(graph) if manifest.decision_for(True) == "expected_distance" else None)

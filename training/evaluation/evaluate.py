@@ -128,14 +128,14 @@ class OnnxBundle:
         self.photo_decision = inference.photo.decision if inference.photo else "argmax"
         self.photo_temperature = inference.photo.temperature if inference.photo else 1.0
         self.photo_candidates = inference.photo.decision_candidates if inference.photo else None
+        self.photo_distances = distance_matrix(self.graph) if self.photo_decision == "expected_distance" else None
 
     def choose(self, logits: np.ndarray, photo: np.ndarray | None = None) -> np.ndarray:
         """(N,) int64: the node the service answers with for each row of ``logits`` (N, K): the arg
         max, or on the photo path's rows (``photo``, where the bundle has one) its decision rule."""
         chosen = logits.argmax(axis=1).astype(np.int64)
-        if self.photo_decision == "expected_distance" and self.has_photo_path and photo is not None and photo.any():
-            chosen[photo] = choose(logits[photo], self.photo_temperature, distance_matrix(self.graph),
-                                   self.photo_candidates)
+        if self.photo_distances is not None and self.has_photo_path and photo is not None and photo.any():
+            chosen[photo] = choose(logits[photo], self.photo_temperature, self.photo_distances, self.photo_candidates)
         return chosen
 
     def shrink(self, node: int) -> float:

@@ -24,6 +24,7 @@ from scipy.optimize import minimize_scalar
 
 from service.geometry.graph import CategoryGraph
 from service.geometry.reconstruct import reconstruct
+from service.inference.decision import softmax
 from training.data.write import DataSettings, draw_samples
 from training.evaluation import metrics as M
 from training.evaluation.evaluate import OnnxBundle
@@ -33,14 +34,6 @@ FIRST_ID = 2 * 10**9
 SAMPLES = 600
 ECE_BINS = 15
 T_RANGE = (0.05, 50.0)
-
-
-def softmax(logits: np.ndarray, temperature: float = 1.0) -> np.ndarray:
-    """(N, K) float64 probabilities of logits (N, K) at ``temperature``."""
-    z = np.asarray(logits, np.float64) / float(temperature)
-    z = z - z.max(axis=1, keepdims=True)
-    p = np.exp(z)
-    return p / p.sum(axis=1, keepdims=True)
 
 
 def nll(logits: np.ndarray, labels: np.ndarray, temperature: float = 1.0) -> float:
