@@ -976,6 +976,13 @@ components:
           title: Candidates
           description: 'with expected_distance: the choice was among the classifier''s this many most
             probable nodes (null: among all)'
+        index_weight:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Index Weight
+          description: 'with expected_distance: the price w of a wrong index in the rule''s loss D[k,
+            c] + w [k != c] (0: the distance alone; null under argmax)'
         argmax_index:
           type: integer
           title: Argmax Index

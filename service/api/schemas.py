@@ -95,6 +95,9 @@ class DecisionPublic(BaseModel):
                     "path of a bundle whose manifest inference.photo.decision says so)")
     candidates: int | None = Field(None, description="with expected_distance: the choice was among the classifier's "
                                                      "this many most probable nodes (null: among all)")
+    index_weight: float | None = Field(None, description="with expected_distance: the price w of a wrong index in "
+                                                         "the rule's loss D[k, c] + w [k != c] (0: the distance "
+                                                         "alone; null under argmax)")
     argmax_index: int = Field(description="the classifier's most probable node (node c under argmax)")
     argmax_confidence: float = Field(description="its calibrated probability")
 

@@ -183,6 +183,9 @@ class PhotoPathSpec(_Open):
     #: with ``expected_distance``: choose among the classifier's this many most probable nodes
     #: (absent: among all)
     decision_candidates: int | None = Field(default=None, ge=1)
+    #: with ``expected_distance``: the price w of a wrong index in the rule's loss,
+    #: D[k, c] + w [k != c] (0: the distance alone; large: back to the arg max)
+    decision_index_weight: float = Field(default=0.0, ge=0, le=1e6)
 
 
 class InferenceSpec(_Open):
@@ -267,6 +270,10 @@ class BundleManifest(_Open):
     def candidates_for(self, photo: bool) -> int | None:
         """How many of the most probable nodes the decision rule chooses among (None: all)."""
         return self.inference.photo.decision_candidates if photo and self.inference.photo else None
+
+    def index_weight_for(self, photo: bool) -> float:
+        """The decision rule's price of a wrong index (``PhotoPathSpec.decision_index_weight``)."""
+        return self.inference.photo.decision_index_weight if photo and self.inference.photo else 0.0
 
     def novelty_for(self, photo: bool) -> NoveltySpec:
         """The novelty score's spec of the clean or the photo path."""

@@ -10,7 +10,11 @@
   a wrong and outlying one does not. With ``candidates`` k, the choice is among the classifier's
   k most probable nodes only, so that the answer still follows the picture (over all K nodes a
   hesitant classifier's answers gather on a few central models). It trades index accuracy for
-  mesh distance (docs/photo-training.md, "Deciding by expected distance").
+  mesh distance (docs/photo-training.md, "Deciding by expected distance"); an ``index_weight``
+  w > 0 prices that trade: the loss of answering c for the truth k is D[k, c] + w [k != c], so the
+  risk is sum_k p_k D[k, c] + w (1 - p_c): w = 0 is the plain rule, and as w grows the choice
+  returns to the arg max (``training.learn.decision.fit_index_weight`` picks w on held-out
+  pictures so that index accuracy stays above a floor).
 """
 from __future__ import annotations
 
@@ -44,15 +48,19 @@ def softmax(logits: np.ndarray, temperature: float = 1.0) -> np.ndarray:
 
 
 def choose(logits: np.ndarray, temperature: float = 1.0, distances: np.ndarray | None = None,
-           candidates: int | None = None) -> np.ndarray:
+           candidates: int | None = None, index_weight: float = 0.0) -> np.ndarray:
     """The chosen node of each row of ``logits`` (..., K), int64 (...): the arg max without
-    ``distances``, else the node of least expected distance, among the ``candidates`` most
-    probable nodes where given (module docstring)."""
+    ``distances``, else the node of least expected loss D[k, c] + ``index_weight`` [k != c],
+    among the ``candidates`` most probable nodes where given (module docstring)."""
     logits = np.asarray(logits)
     if distances is None:
         return np.argmax(logits, axis=-1).astype(np.int64)
+    if not index_weight >= 0:
+        raise ValueError(f"index_weight must be >= 0, got {index_weight}")
     p = softmax(logits, temperature)
     risk = p @ distances
+    if index_weight:
+        risk = risk + index_weight * (1.0 - p)
     if candidates is not None and candidates < p.shape[-1]:
         # ranks by probability, ties to the lower index as argmax breaks them
         order = np.argsort(-p, axis=-1, kind="stable")

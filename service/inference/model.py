@@ -38,6 +38,8 @@ class Prediction:
     distances: np.ndarray | None = None
     #: with ``distances``: choose among this many most probable nodes (None: all)
     candidates: int | None = None
+    #: with ``distances``: the price of a wrong index in the rule's loss (``decision.choose``)
+    index_weight: float = 0.0
 
     @property
     def argmax(self) -> int:
@@ -47,7 +49,7 @@ class Prediction:
     @cached_property
     def node(self) -> int:
         """The selected template: the arg max, or the node of least expected distance (once)."""
-        return int(choose(self.logits, self.temperature, self.distances, self.candidates))
+        return int(choose(self.logits, self.temperature, self.distances, self.candidates, self.index_weight))
 
     @property
     def decision(self) -> str:

@@ -190,7 +190,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     logits, kappa = merge_mirrors(logits_all, model.mirror)[0], merge_mirrors(kappa_all, model.mirror)[0]
     prediction = Prediction(logits=logits, kappa=kappa, temperature=model.manifest.temperature_for(photo_path),
                             distances=model.distances_for(photo_path),
-                            candidates=model.manifest.candidates_for(photo_path))
+                            candidates=model.manifest.candidates_for(photo_path),
+                            index_weight=model.manifest.index_weight_for(photo_path))
     node = prediction.node
     projected = project_kappa(kappa, node, model.graph.neighbors[node], *model.dp_bounds)  # once, kept for the answer
     mesh = reconstruct(model.graph, node, projected, model.manifest.blend.gain, model.manifest.shrink.gain(node))
@@ -223,6 +224,7 @@ def result_json(result: ReconstructResult) -> dict[str, Any]:
         "template_name": result.model.graph.nodes[p.node].name,
         "template_confidence": p.confidence,
         "decision": {"rule": p.decision, "candidates": p.candidates if p.distances is not None else None,
+                     "index_weight": p.index_weight if p.distances is not None else None,
                      "argmax_index": p.argmax, "argmax_confidence": p.probability(p.argmax)},
         "ffd_displacements": np.round(kappa[:96].reshape(32, 3), 7).tolist(),
         "alphas": np.round(kappa[96:], 7).tolist(),

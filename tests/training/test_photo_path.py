@@ -347,3 +347,92 @@ def test_decide_makes_a_version_whose_photo_path_answers_by_expected_distance(wi
     (tmp_path / "broken" / "manifest.json").write_text(json.dumps(broken))
     with pytest.raises(InvalidBundle, match="decision"):
         read_manifest(tmp_path / "broken")
+
+
+def test_decide_prices_a_wrong_index_given_or_fitted_against_a_floor(with_photo_path, tmp_path, capsys):
+    from service.inference.decision import choose, distance_matrix
+    from service.inference.model import load_model
+    from service.inference.pipeline import ImageLimits, reconstruct_image, result_json
+    from service.inference.sessions import SessionConfig
+    from training.cli import main
+    from training.data.dataset import load_dataset
+    from training.evaluation.evaluate import EvalSettings, OnnxBundle, evaluate_bundle
+    from training.learn.decision import INDEX_WEIGHTS
+
+    data = S.tiny_photo_data()
+    common = ["--data", str(data), "--out", str(tmp_path), "--geometry-limit", "3", "--workers", "1"]
+    # fitted: the floor is the bundle the photo path came from, on the held-out pictures GrabCut kept
+    # (here the tiny photo path is less accurate on them than the clean bundle: a floor it cannot
+    # keep is refused, a margin below it is not)
+    fitting = ["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--candidates", "3",
+               "--index-weight", "fit", "--accuracy-floor", str(S.tiny_bundle())]
+    assert main([*fitting, "--version", "0.0.8-fit", *common]) == 2
+    assert "keeps the index accuracy at" in capsys.readouterr().err
+    assert main([*fitting, "--accuracy-margin", "-50", "--version", "0.0.8-fit", *common,
+                 "--report", str(tmp_path / "report")]) == 0
+    out = tmp_path / S.CATEGORY / "0.0.8-fit"
+    manifest = json.loads((out / "manifest.json").read_text())
+    fit = manifest["training"]["source"]["decision"]["index_weight_fit"]
+    weight = fit["index_weight"]
+    assert weight in INDEX_WEIGHTS and manifest["training"]["source"]["decision"]["index_weight"] == weight
+    assert manifest["inference"]["photo"].get("decision_index_weight", 0.0) == weight
+    held = photo_path.held_out_split(load_dataset(data))
+    held = held.subset(held.background == 3)
+    assert fit["samples"] == len(held) > 0
+    old = OnnxBundle(S.tiny_bundle())
+    photo = np.ones(len(held), bool)
+    floor = float(np.mean(old.choose(old.infer(held.images, photo=photo)["logits"], photo) == held.index))
+    assert fit["floor"] == {"of": old.manifest["version"], "accuracy": pytest.approx(floor), "margin_points": -50.0}
+    new = OnnxBundle(out)
+    logits = new.infer(held.images, photo=photo)["logits"]
+    distances = distance_matrix(new.graph)
+    for row in fit["table"]:  # each weight as the rule serves it
+        chosen = choose(logits, new.photo_temperature, distances, 3, row["index_weight"])
+        assert row["accuracy"] == pytest.approx(np.mean(chosen == held.index))
+        assert row["distance"] == pytest.approx(np.mean(distances[held.index, chosen]))
+    passing = [row for row in fit["table"] if row["accuracy"] >= floor - 0.5 - 1e-12]
+    assert weight == min(passing, key=lambda row: (row["distance"], -row["index_weight"]))["index_weight"]
+    report = (tmp_path / "report" / "report.md").read_text()
+    if weight:  # (the tiny bundle's fit gives 50: as accurate as the arg max, on 6 pictures)
+        assert f"A wrong index is priced at **w = {weight:g}**" in report and "minus 50 points" in report
+    # given: the evaluation and the service choose with it, and the answer says so
+    assert main(["decide", str(with_photo_path), "--photo-decision", "expected_distance", "--candidates", "3",
+                 "--index-weight", "0.5", "--version", "0.0.9-w", *common]) == 0
+    out = tmp_path / S.CATEGORY / "0.0.9-w"
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert manifest["inference"]["photo"]["decision_index_weight"] == 0.5
+    assert "index_weight_fit" not in manifest["training"]["source"]["decision"]
+    test = load_dataset(data).test()
+    is_photo = test.background != 0
+    logits = OnnxBundle(out).infer(test.images, photo=is_photo)["logits"]
+    want = logits.argmax(axis=1)
+    want[is_photo] = choose(logits[is_photo], manifest["inference"]["photo"]["temperature"], distances, 3, 0.5)
+    ev = evaluate_bundle(out, data, settings=EvalSettings(n_points=2000, geometry_limit=3, workers=1), progress=False)
+    np.testing.assert_array_equal(ev.samples["predicted"], want)
+    assert ev.metrics["decision"]["index_weight"] == 0.5
+    rng = np.random.default_rng(3)
+    picture = rng.integers(0, 120, (220, 220)).astype(np.uint8)
+    picture[60:160, 50:170] = 230
+    answer = reconstruct_image(load_model(out, SessionConfig(intra_op_threads=1, batching=False)), _png(picture),
+                               background="auto", limits=ImageLimits(max_bytes=1 << 24, max_pixels=1 << 24))
+    body = result_json(answer)
+    assert answer.encoder == "photo" and body["decision"]["index_weight"] == 0.5
+    assert body["template_index"] == int(choose(answer.prediction.logits, answer.prediction.temperature, distances,
+                                                3, 0.5))
+    capsys.readouterr()
+    # refused, each with its reason, nothing left behind
+    for extra, reason in ((["--index-weight", "0.5", "--accuracy-floor", str(S.tiny_bundle())],
+                           "go with --index-weight fit"),
+                          (["--index-weight", "0.5"],
+                           "already decides by expected_distance among 3, index weight 0.5")):
+        assert main(["decide", str(out), "--photo-decision", "expected_distance", "--candidates", "3", *extra,
+                     "--version", "0.1.0", *common]) == 2
+        assert reason in capsys.readouterr().err
+    assert main(["decide", str(out), "--photo-decision", "argmax", "--index-weight", "1", "--version", "0.1.0",
+                 *common]) == 2
+    assert "an index weight goes with expected_distance" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        main(["decide", str(out), "--photo-decision", "expected_distance", "--index-weight", "-1", "--version",
+              "0.1.0", *common])
+    assert "a number >= 0 or fit" in capsys.readouterr().err
+    assert sorted(p.name for p in (tmp_path / S.CATEGORY).iterdir()) == ["0.0.8-fit", "0.0.9-w"]

@@ -174,9 +174,26 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
 
 
 def cmd_decide(args: argparse.Namespace) -> int:
-    from training.learn.decision import DecisionConfig, decide_bundle
+    from training.learn.decision import DecisionConfig, DecisionError, decide_bundle
 
-    return _new_encoder_version(args, "decide", decide_bundle, DecisionConfig(args.photo_decision, args.candidates))
+    weight = None if args.index_weight == "fit" else float(args.index_weight)
+    if weight is not None and (args.accuracy_floor is not None or args.accuracy_margin):
+        raise DecisionError("--accuracy-floor and --accuracy-margin go with --index-weight fit")
+    return _new_encoder_version(args, "decide", decide_bundle, DecisionConfig(
+        args.photo_decision, args.candidates, index_weight=weight, floor_bundle=args.accuracy_floor,
+        margin=args.accuracy_margin))
+
+
+def _index_weight(text: str) -> str:
+    """``fit`` or a number >= 0 (``decide --index-weight``)."""
+    if text == "fit":
+        return text
+    try:
+        if float(text) >= 0:
+            return text
+    except ValueError:
+        pass
+    raise argparse.ArgumentTypeError(f"a number >= 0 or fit, got {text!r}")
 
 
 def _report_options(parser: argparse.ArgumentParser) -> None:
@@ -290,6 +307,15 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     dc.add_argument("--candidates", type=int, default=None, metavar="K",
                     help="with expected_distance: choose among the classifier's K most probable templates only "
                          "(default: among all)")
+    dc.add_argument("--index-weight", type=_index_weight, default="0", metavar="W|fit",
+                    help="with expected_distance: the price W of a wrong index in the rule's loss D[k, c] + W [k != c] "
+                         "(default 0, the distance alone), or fit: the W of least template distance on the data "
+                         "set's held-out photo-like pictures whose index accuracy stays at the floor")
+    dc.add_argument("--accuracy-floor", type=Path, default=None, metavar="BUNDLE",
+                    help="with --index-weight fit: the floor is this bundle's index accuracy on the same pictures "
+                         "(the one the new version replaces, say; default: the arg max's)")
+    dc.add_argument("--accuracy-margin", type=float, default=0.0, metavar="POINTS",
+                    help="with --index-weight fit: keep the index accuracy this many points above the floor")
     dc.add_argument("--data", type=Path, required=True,
                     help="a data set of the bundle's graph with evaluation splits (image2mesh data --eval-count N)")
     dc.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")

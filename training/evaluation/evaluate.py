@@ -128,6 +128,7 @@ class OnnxBundle:
         self.photo_decision = inference.photo.decision if inference.photo else "argmax"
         self.photo_temperature = inference.photo.temperature if inference.photo else 1.0
         self.photo_candidates = inference.photo.decision_candidates if inference.photo else None
+        self.photo_index_weight = inference.photo.decision_index_weight if inference.photo else 0.0
         self.photo_distances = distance_matrix(self.graph) if self.photo_decision == "expected_distance" else None
 
     def choose(self, logits: np.ndarray, photo: np.ndarray | None = None) -> np.ndarray:
@@ -135,7 +136,8 @@ class OnnxBundle:
         max, or on the photo path's rows (``photo``, where the bundle has one) its decision rule."""
         chosen = logits.argmax(axis=1).astype(np.int64)
         if self.photo_distances is not None and self.has_photo_path and photo is not None and photo.any():
-            chosen[photo] = choose(logits[photo], self.photo_temperature, self.photo_distances, self.photo_candidates)
+            chosen[photo] = choose(logits[photo], self.photo_temperature, self.photo_distances, self.photo_candidates,
+                                   self.photo_index_weight)
         return chosen
 
     def shrink(self, node: int) -> float:
@@ -362,6 +364,7 @@ def evaluate_bundle(bundle: Path, data: Path | None = None, *, split: str | None
     metrics["split"] = split or "test"
     if model.photo_decision != "argmax" and (test.background != 0).any():
         metrics["decision"] = {"rule": model.photo_decision, "candidates": model.photo_candidates,
+                               "index_weight": model.photo_index_weight,
                                "argmax_accuracy": float(np.mean(argmax == test.index)),
                                "changed": float(np.mean(argmax != predicted))}
     metrics["blend_gain"] = model.blend_gain

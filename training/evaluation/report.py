@@ -120,6 +120,14 @@ def _widened(cfg: dict[str, Any]) -> str:
     return f", widened to {widths[0]} / {widths[1]} / 32 channels (the same function to start with)" if widths else ""
 
 
+def _margin(points: float) -> str:
+    """" plus 1 point", " minus 2.5 points" or nothing (an index-weight fit's margin)."""
+    if not points:
+        return ""
+    size = abs(points)
+    return f" {'plus' if points > 0 else 'minus'} {size:g} point{'s' if size != 1 else ''}"
+
+
 def photo_path_section(manifest: dict[str, Any]) -> list[str]:
     """"## Photo path": how the photo encoder was trained (``training.learn.photo_path``) and the
     photo path's calibration (``manifest.inference.photo``)."""
@@ -161,6 +169,14 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
                     f"{100 * photo_split.get('accuracy', 0):.2f} % of the pictures, the arg max for "
                     f"{100 * argmax:.2f} %, and {100 * rule.get('changed', 0):.1f} % of the answers changed."
                     if argmax is not None else "."), ""]
+        if weight := photo.get("decision_index_weight"):
+            fit = (((manifest.get("training") or {}).get("source") or {}).get("decision") or {}).get("index_weight_fit")
+            text += [f"A wrong index is priced at **w = {weight:g}** in the rule's loss, D[k, c] + w [k != c]"
+                     + (f", fitted on {fit['samples']} held-out photo-like pictures that GrabCut cut out: the weight "
+                        f"of least template distance whose index accuracy stays at least "
+                        f"{100 * fit['floor']['accuracy']:.2f} % (that of {fit['floor']['of']})"
+                        + _margin(fit["floor"]["margin_points"])
+                        + "." if fit else "."), ""]
     return text
 
 
@@ -216,8 +232,9 @@ def _options(manifest: dict[str, Any]) -> str:
         wide = f", {widths[0]} / {widths[1]} / 32 channels" if widths else ""
         rule = ""
         if photo_path.get("decision", "argmax") != "argmax":
-            k = photo_path.get("decision_candidates")
-            rule = ", expected-distance decision" + (f" among the top {k}" if k else "")
+            k, w = photo_path.get("decision_candidates"), photo_path.get("decision_index_weight")
+            rule = (", expected-distance decision" + (f" among the top {k}" if k else "")
+                    + (f", index weight {w:g}" if w else ""))
         parts.append(f"photo path ({photo_path.get('input', 'grey')}{wide}{rule})")
     parts += [name for name, on in (("latent-norm", cfg.get("latent_norm")), ("target-norm", cfg.get("target_norm")),
                                     ("mirror augmentation", cfg.get("mirror_augment")),

@@ -73,3 +73,21 @@ def test_candidates_keep_the_choice_among_the_most_probable_nodes():
         top = np.argsort(-logits, axis=1)[:, :k]
         assert all(picked[i] in top[i] for i in range(len(logits)))
     assert Prediction(ends.astype(np.float32), np.zeros(100, np.float32), distances=D, candidates=2).node in (0, 3)
+
+
+def test_an_index_weight_moves_the_choice_back_towards_the_arg_max():
+    torn = np.log(np.array([0.2, 0.2, 0.2, 0.4]))  # arg max 3, expected distance 2 (above)
+    assert choose(torn, 1.0, D, index_weight=0.0) == choose(torn, 1.0, D) == 2
+    # risk(c) = sum_k p_k D[k, c] + w (1 - p_c): 3.8 + 0.8 w for node 2, 5.4 + 0.6 w for node 3
+    assert choose(torn, 1.0, D, index_weight=7.9) == 2 and choose(torn, 1.0, D, index_weight=8.1) == 3
+    logits = np.random.default_rng(2).normal(size=(200, 4)) * 2
+    np.testing.assert_array_equal(choose(logits, 1.0, D, index_weight=1e6), logits.argmax(axis=1))
+    risk = softmax(logits) @ D + 0.5 * (1 - softmax(logits))
+    np.testing.assert_array_equal(choose(logits, 1.0, D, index_weight=0.5), risk.argmin(axis=1))
+    kappa = np.zeros(100, np.float32)
+    assert Prediction(torn.astype(np.float32), kappa, distances=D, index_weight=8.1).node == 3
+    assert Prediction(torn.astype(np.float32), kappa, index_weight=8.1).node == 3  # the arg max needs no weight
+    with pytest.raises(ValueError, match="index_weight"):
+        choose(torn, 1.0, D, index_weight=-1.0)
+    with pytest.raises(ValueError, match="index_weight"):
+        choose(torn, 1.0, D, index_weight=float("nan"))
