@@ -74,6 +74,11 @@ def test_the_new_version_keeps_every_file_and_records_the_photo_path(with_photo_
     assert "photo_encoder.onnx" in manifest["files"] and (out / "photo_encoder.onnx").is_file()
     photo = manifest["inference"]["photo"]
     assert 0 < photo["temperature"] <= 1000 and photo["fitted_on"]["samples"] > 0
+    # fitted on the held-out pictures a request can bring: those GrabCut cut out
+    from training.data.dataset import load_dataset
+
+    held = photo_path.held_out_split(load_dataset(S.tiny_photo_data()))
+    assert photo["fitted_on"]["samples"] == len(photo_path.as_served(held)) > 0
     assert photo["novelty"]["kind"] == "silhouette" and photo["novelty"]["reference"] > 0
     record = manifest["training"]["photo_path"]
     assert record["from_version"] == before["version"] and record["train_size"] > 0
@@ -83,6 +88,20 @@ def test_the_new_version_keeps_every_file_and_records_the_photo_path(with_photo_
     assert manifest["metrics"]["n_geometry"] == 3
     if "size_options" in before:  # the shared files' record, measured on the version they came from
         assert manifest["size_options"] == before["size_options"] | {"measured_on_version": before["version"]}
+
+
+def test_as_served_keeps_the_pictures_grabcut_cut_out():
+    from dataclasses import replace
+
+    from training.data.dataset import load_dataset
+
+    held = photo_path.held_out_split(load_dataset(S.tiny_photo_data()))
+    codes = np.resize(np.array([1, 2, 3, 4], np.uint8), len(held))  # clutter kept / lost, photo-like kept / lost
+    mixed = photo_path.as_served(replace(held, background=codes))
+    assert len(mixed) == int(np.isin(codes, (1, 3)).sum()) and set(mixed.background) <= {1, 3}
+    np.testing.assert_array_equal(mixed.sample_id, held.sample_id[np.isin(codes, (1, 3))])
+    lost = replace(held, background=np.full(len(held), 4, np.uint8))
+    assert len(photo_path.as_served(lost)) == len(held)  # none kept: all of them rather than none
 
 
 def test_only_pictures_cut_out_from_a_background_take_the_photo_path(with_photo_path):
@@ -419,6 +438,20 @@ def test_decide_prices_a_wrong_index_given_or_fitted_against_a_floor(with_photo_
     assert answer.encoder == "photo" and body["decision"]["index_weight"] == 0.5
     assert body["template_index"] == int(choose(answer.prediction.logits, answer.prediction.temperature, distances,
                                                 3, 0.5))
+    # recalibrated: the temperature fitted again on the held-out pictures GrabCut cut out, then
+    # the rule as given; the same rule again is no refusal then
+    from training.learn.calibration import fit_temperature
+
+    assert main(["decide", str(out), "--photo-decision", "expected_distance", "--candidates", "3",
+                 "--index-weight", "0.5", "--recalibrate", "--version", "0.0.9-wr", *common]) == 0
+    again = json.loads((tmp_path / S.CATEGORY / "0.0.9-wr" / "manifest.json").read_text())
+    logits = OnnxBundle(out).infer(held.images, photo=photo)["logits"]
+    assert again["inference"]["photo"]["temperature"] == pytest.approx(fit_temperature(logits, held.index))
+    assert again["inference"]["photo"]["fitted_on"]["samples"] == len(held)
+    assert again["inference"]["photo"]["decision_index_weight"] == 0.5
+    assert again["training"]["source"]["decision"]["recalibrated"] == {
+        "temperature": {"before": manifest["inference"]["photo"]["temperature"],
+                        "after": again["inference"]["photo"]["temperature"]}, "samples": len(held)}
     capsys.readouterr()
     # refused, each with its reason, nothing left behind
     for extra, reason in ((["--index-weight", "0.5", "--accuracy-floor", str(S.tiny_bundle())],
@@ -435,4 +468,4 @@ def test_decide_prices_a_wrong_index_given_or_fitted_against_a_floor(with_photo_
         main(["decide", str(out), "--photo-decision", "expected_distance", "--index-weight", "-1", "--version",
               "0.1.0", *common])
     assert "a number >= 0 or fit" in capsys.readouterr().err
-    assert sorted(p.name for p in (tmp_path / S.CATEGORY).iterdir()) == ["0.0.8-fit", "0.0.9-w"]
+    assert sorted(p.name for p in (tmp_path / S.CATEGORY).iterdir()) == ["0.0.8-fit", "0.0.9-w", "0.0.9-wr"]

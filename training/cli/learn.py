@@ -181,7 +181,7 @@ def cmd_decide(args: argparse.Namespace) -> int:
         raise DecisionError("--accuracy-floor and --accuracy-margin go with --index-weight fit")
     return _new_encoder_version(args, "decide", decide_bundle, DecisionConfig(
         args.photo_decision, args.candidates, index_weight=weight, floor_bundle=args.accuracy_floor,
-        margin=args.accuracy_margin))
+        margin=args.accuracy_margin, recalibrate=args.recalibrate))
 
 
 def _index_weight(text: str) -> str:
@@ -316,6 +316,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                          "(the one the new version replaces, say; default: the arg max's)")
     dc.add_argument("--accuracy-margin", type=float, default=0.0, metavar="POINTS",
                     help="with --index-weight fit: keep the index accuracy this many points above the floor")
+    dc.add_argument("--recalibrate", action="store_true",
+                    help="first fit the photo path's temperature (and novelty reference) again on the held-out "
+                         "photo-like pictures GrabCut cut out, those a request can bring")
     dc.add_argument("--data", type=Path, required=True,
                     help="a data set of the bundle's graph with evaluation splits (image2mesh data --eval-count N)")
     dc.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")

@@ -155,7 +155,10 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
                  f"{100 * kept.get('held_out_accuracy', 0):.1f} % at the kept epoch {kept.get('epoch')} "
                  f"(loss {log[0]['held_out_loss']:.3f} -> {kept.get('held_out_loss', 0):.3f}).", ""]
     if fitted:
-        text += [f"Its softmax temperature **T = {photo['temperature']:.3f}**, fitted by NLL on those pictures: "
+        n, held = fitted.get("samples"), record.get("held_out_size")
+        which = (f"the {n} of them GrabCut cut out (as a request brings them)" if n and held and n < held
+                 else "those pictures")
+        text += [f"Its softmax temperature **T = {photo['temperature']:.3f}**, fitted by NLL on {which}: "
                  f"ECE {fitted['ece']['before']:.4f} -> {fitted['ece']['after']:.4f}, NLL "
                  f"{fitted['nll']['before']:.4f} -> {fitted['nll']['after']:.4f}.", ""]
     if photo.get("decision", "argmax") != "argmax":

@@ -48,6 +48,9 @@ class DecisionConfig:
     floor_bundle: Path | None = None
     #: points of index accuracy the fit keeps above the floor
     margin: float = 0.0
+    #: fit the photo path's temperature (and novelty reference) again on the held-out pictures
+    #: GrabCut cut out (``photo_path.as_served``), before the index weight
+    recalibrate: bool = False
 
 
 def fit_index_weight(logits: np.ndarray, labels: np.ndarray, temperature: float, distances: np.ndarray,
@@ -70,15 +73,32 @@ def fit_index_weight(logits: np.ndarray, labels: np.ndarray, temperature: float,
     return min(passing, key=lambda row: (row["distance"], -row["index_weight"]))["index_weight"], table
 
 
+def _recalibrate(staging: Path, data: Path, photo: dict[str, Any]) -> dict[str, Any]:
+    """Refit ``photo`` (the staged manifest's ``inference.photo``, its rule already set) on the
+    held-out pictures of ``data`` that GrabCut cut out (``photo_path.photo_calibration``): the
+    temperatures before and after."""
+    from training.data.dataset import load_dataset
+    from training.learn.photo_path import CUT_OUT, held_out_split, photo_calibration
+
+    held = held_out_split(load_dataset(data))
+    held = held.subset(np.isin(held.background, CUT_OUT))
+    if len(held) == 0:
+        raise DecisionError(f"{data}: no held-out photo-like pictures GrabCut cut out to calibrate on")
+    before = photo.get("temperature")
+    photo.pop("novelty", None)
+    photo.update(photo_calibration(staging, held))
+    return {"temperature": {"before": before, "after": photo["temperature"]}, "samples": len(held)}
+
+
 def _fit(staging: Path, data: Path, config: DecisionConfig) -> dict[str, Any]:
     """``config``'s index weight fitted on the held-out photo-like pictures of ``data`` that
     GrabCut cut out, through the staged bundle (module docstring): its record for the manifest."""
     from training.data.dataset import load_dataset
     from training.evaluation.evaluate import OnnxBundle
-    from training.learn.photo_path import held_out_split
+    from training.learn.photo_path import CUT_OUT, held_out_split
 
     held = held_out_split(load_dataset(Path(data)))
-    held = held.subset(held.background == 3)  # photo-like, GrabCut kept: as served
+    held = held.subset(np.isin(held.background, CUT_OUT))  # as served
     if len(held) == 0:
         raise DecisionError(f"{data}: no held-out photo-like pictures GrabCut cut out to fit the index weight on")
     photo = np.ones(len(held), bool)
@@ -134,7 +154,7 @@ def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config
                                 + (f" among {candidates}" if candidates else "")
                                 + (f", index weight {w:g}" if w else ""))
 
-    if weight is not None:
+    if weight is not None and not config.recalibrate:
         same_rule(weight)
     if not (Path(data) / "manifest.json").is_file():
         raise DecisionError(f"{data}: no data set (manifest.json) to measure the new version on")
@@ -147,10 +167,15 @@ def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config
         if candidates is not None:
             photo["decision_candidates"] = candidates
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
+        recalibrated = None
+        if config.recalibrate:
+            recalibrated = _recalibrate(staging, Path(data), photo)
+            (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
         fit = None
         if weight is None:
             fit = _fit(staging, Path(data), config)
             weight = fit["index_weight"]
+        if not config.recalibrate:
             same_rule(weight)
         if weight:
             photo["decision_index_weight"] = weight
@@ -160,7 +185,8 @@ def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config
                                           "decision": {"before": before.decision if before else "argmax",
                                                        "after": decision, "candidates": candidates,
                                                        "index_weight": weight,
-                                                       **({"index_weight_fit": fit} if fit else {})}}
+                                                       **({"index_weight_fit": fit} if fit else {}),
+                                                       **({"recalibrated": recalibrated} if recalibrated else {})}}
         if "size_options" in manifest:  # measured on the files, kept byte for byte
             manifest["size_options"].setdefault("measured_on_version", previous.version)
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))

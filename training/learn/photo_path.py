@@ -209,6 +209,20 @@ def held_out_split(dataset: Dataset) -> Dataset:
     return test.subset(keep)
 
 
+#: background codes (``training.data.write.render_sample``) of pictures GrabCut cut out
+CUT_OUT = (1, 3)
+
+
+def as_served(held_out: Dataset) -> Dataset:
+    """The pictures of ``held_out`` a request can bring: those GrabCut cut out (``CUT_OUT``).
+    Where it lost the object the training picture was cut out by the renderer's mask instead
+    (``training.data.write.photo_input``), which no request gets, and which the classifier gets
+    right far more often (chair: 72 % against 22 % of those kept), so a temperature fitted on them
+    makes the photo path overconfident. All of ``held_out`` where GrabCut kept none."""
+    kept = held_out.subset(np.isin(held_out.background, CUT_OUT))
+    return kept if len(kept) else held_out
+
+
 def photo_calibration(staging: Path, held_out: Dataset) -> dict[str, Any]:
     """``inference.photo`` of the staged bundle: the softmax temperature fitted on the held-out
     photo-like pictures (NLL and ECE before and after), and the novelty reference (silhouette
@@ -285,7 +299,7 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
         manifest.update(version=version, created_at=time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime()))
         manifest.setdefault("inference", {})["photo"] = {"temperature": 1.0, "input": config.input}
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
-        manifest["inference"]["photo"] = {"input": config.input, **photo_calibration(staging, held_out)}
+        manifest["inference"]["photo"] = {"input": config.input, **photo_calibration(staging, as_served(held_out))}
         manifest["training"]["photo_path"] = {
             "from_version": previous, "data_path": portable_path(data), "data_size": len(dataset),
             "train_size": len(train), "held_out_size": len(held_out), "photo": dataset.manifest.get("photo"),
