@@ -360,8 +360,9 @@ async function change(what, method, path) {
   status.textContent = `${what}…`;
   try {
     await api(path, { method, headers: adminHeaders() });
-    status.textContent = `${what}: done.`;
-    await loadRegistry(false);
+    // "done" once the view shows it, so that it is true when it is announced
+    const shown = await loadRegistry(false);
+    status.textContent = shown ? `${what}: done.` : `${what}: done; the registry could not be reloaded.`;
   } catch (err) {
     status.textContent = "";
     showError($("registry-error"), err);
@@ -442,9 +443,11 @@ async function loadRegistry(clearStatus = true) {
     }
     $("categories").replaceChildren(...blocks);
     if (clearStatus) $("registry-status").textContent = `${doc.count} categories.`;
+    return true;
   } catch (err) {
     $("registry-status").textContent = "";
     showError($("registry-error"), err);
+    return false;
   }
 }
 
