@@ -176,7 +176,7 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
 def cmd_decide(args: argparse.Namespace) -> int:
     from training.learn.decision import DecisionConfig, DecisionError, decide_bundle
 
-    weight = None if args.index_weight == "fit" else float(args.index_weight)
+    weight = None if args.index_weight == "fit" else args.index_weight
     if weight is not None and (args.accuracy_floor is not None or args.accuracy_margin):
         raise DecisionError("--accuracy-floor and --accuracy-margin go with --index-weight fit")
     return _new_encoder_version(args, "decide", decide_bundle, DecisionConfig(
@@ -184,16 +184,17 @@ def cmd_decide(args: argparse.Namespace) -> int:
         margin=args.accuracy_margin, recalibrate=args.recalibrate))
 
 
-def _index_weight(text: str) -> str:
+def _index_weight(text: str) -> str | float:
     """``fit`` or a number >= 0 (``decide --index-weight``)."""
     if text == "fit":
         return text
     try:
-        if float(text) >= 0:
-            return text
+        weight = float(text)
     except ValueError:
-        pass
-    raise argparse.ArgumentTypeError(f"a number >= 0 or fit, got {text!r}")
+        weight = -1.0
+    if not weight >= 0:
+        raise argparse.ArgumentTypeError(f"a number >= 0 or fit, got {text!r}")
+    return weight
 
 
 def _report_options(parser: argparse.ArgumentParser) -> None:
@@ -307,7 +308,7 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     dc.add_argument("--candidates", type=int, default=None, metavar="K",
                     help="with expected_distance: choose among the classifier's K most probable templates only "
                          "(default: among all)")
-    dc.add_argument("--index-weight", type=_index_weight, default="0", metavar="W|fit",
+    dc.add_argument("--index-weight", type=_index_weight, default=0.0, metavar="W|fit",
                     help="with expected_distance: the price W of a wrong index in the rule's loss D[k, c] + W [k != c] "
                          "(default 0, the distance alone), or fit: the W of least template distance on the data "
                          "set's held-out photo-like pictures whose index accuracy stays at the floor")

@@ -73,34 +73,35 @@ def fit_index_weight(logits: np.ndarray, labels: np.ndarray, temperature: float,
     return min(passing, key=lambda row: (row["distance"], -row["index_weight"]))["index_weight"], table
 
 
-def _recalibrate(staging: Path, data: Path, photo: dict[str, Any]) -> dict[str, Any]:
-    """Refit ``photo`` (the staged manifest's ``inference.photo``, its rule already set) on the
-    held-out pictures of ``data`` that GrabCut cut out (``photo_path.photo_calibration``): the
-    temperatures before and after."""
+def _served_held_out(data: Path) -> Any:
+    """The held-out photo-like pictures of ``data`` that GrabCut cut out (``photo_path.cut_out``):
+    those a request can bring, to calibrate on and to fit the index weight on."""
     from training.data.dataset import load_dataset
-    from training.learn.photo_path import CUT_OUT, held_out_split, photo_calibration
+    from training.learn.photo_path import cut_out, held_out_split
 
-    held = held_out_split(load_dataset(data))
-    held = held.subset(np.isin(held.background, CUT_OUT))
+    held = cut_out(held_out_split(load_dataset(data)))
     if len(held) == 0:
-        raise DecisionError(f"{data}: no held-out photo-like pictures GrabCut cut out to calibrate on")
+        raise DecisionError(f"{data}: no held-out photo-like pictures GrabCut cut out to calibrate on or fit "
+                            "the index weight on")
+    return held
+
+
+def _recalibrate(staging: Path, held: Any, photo: dict[str, Any]) -> dict[str, Any]:
+    """Refit ``photo`` (the staged manifest's ``inference.photo``, its rule already set) on the
+    pictures ``held`` (``photo_path.photo_calibration``): the temperatures before and after."""
+    from training.learn.photo_path import photo_calibration
+
     before = photo.get("temperature")
     photo.pop("novelty", None)
     photo.update(photo_calibration(staging, held))
     return {"temperature": {"before": before, "after": photo["temperature"]}, "samples": len(held)}
 
 
-def _fit(staging: Path, data: Path, config: DecisionConfig) -> dict[str, Any]:
-    """``config``'s index weight fitted on the held-out photo-like pictures of ``data`` that
-    GrabCut cut out, through the staged bundle (module docstring): its record for the manifest."""
-    from training.data.dataset import load_dataset
+def _fit(staging: Path, held: Any, config: DecisionConfig) -> dict[str, Any]:
+    """``config``'s index weight fitted on the pictures ``held`` (``_served_held_out``), through
+    the staged bundle (module docstring): its record for the manifest."""
     from training.evaluation.evaluate import OnnxBundle
-    from training.learn.photo_path import CUT_OUT, held_out_split
 
-    held = held_out_split(load_dataset(Path(data)))
-    held = held.subset(np.isin(held.background, CUT_OUT))  # as served
-    if len(held) == 0:
-        raise DecisionError(f"{data}: no held-out photo-like pictures GrabCut cut out to fit the index weight on")
     photo = np.ones(len(held), bool)
     model = OnnxBundle(staging)
     logits = model.infer(held.images, photo=photo)["logits"]
@@ -167,13 +168,13 @@ def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config
         if candidates is not None:
             photo["decision_candidates"] = candidates
         (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
-        recalibrated = None
+        recalibrated = fit = None
+        held = _served_held_out(Path(data)) if config.recalibrate or weight is None else None
         if config.recalibrate:
-            recalibrated = _recalibrate(staging, Path(data), photo)
+            recalibrated = _recalibrate(staging, held, photo)
             (staging / "manifest.json").write_text(json.dumps(manifest, indent=1))
-        fit = None
         if weight is None:
-            fit = _fit(staging, Path(data), config)
+            fit = _fit(staging, held, config)
             weight = fit["index_weight"]
         if not config.recalibrate:
             same_rule(weight)

@@ -219,8 +219,13 @@ def as_served(held_out: Dataset) -> Dataset:
     (``training.data.write.photo_input``), which no request gets, and which the classifier gets
     right far more often (chair: 72 % against 22 % of those kept), so a temperature fitted on them
     makes the photo path overconfident. All of ``held_out`` where GrabCut kept none."""
-    kept = held_out.subset(np.isin(held_out.background, CUT_OUT))
+    kept = cut_out(held_out)
     return kept if len(kept) else held_out
+
+
+def cut_out(pictures: Dataset) -> Dataset:
+    """The pictures of ``pictures`` GrabCut cut out (``CUT_OUT``), none where it kept none."""
+    return pictures.subset(np.isin(pictures.background, CUT_OUT))
 
 
 def photo_calibration(staging: Path, held_out: Dataset) -> dict[str, Any]:
