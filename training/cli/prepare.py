@@ -61,7 +61,7 @@ def cmd_data(args: argparse.Namespace) -> int:
     graph_path = args.graph / "graph.npz" if args.graph.is_dir() else args.graph
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
                             backgrounds=args.backgrounds, render_scale=args.render_scale, photo=args.photo,
-                            photo_box=args.photo_box, eval_count=args.eval_count,
+                            photo_box=args.photo_box, lost_cutouts=args.lost_cutouts, eval_count=args.eval_count,
                             sampler=SamplerSettings(label_margin=args.label_margin))
     from tqdm import tqdm
 
@@ -128,6 +128,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--photo-box", type=float, default=None, metavar="J",
                    help="cut the photo-like samples out from a box as a client sends one: the object's bounding "
                         "box, each side moved out by up to J or in by up to J/2 of its size (default: no box)")
+    d.add_argument("--lost-cutouts", choices=("mask", "served"), default="mask",
+                   help="a photo-like training picture whose object GrabCut lost: cut out by the renderer's visible "
+                        "mask (default) or kept as GrabCut cut it, as the service would see it (served)")
     d.add_argument("--eval-count", type=int, default=0, metavar="N",
                    help="render the first N test samples again as two evaluation splits, clean (on white) and "
                         "photo-like, that image2mesh evaluate reports on (default 0: none; an existing set gains "

@@ -22,6 +22,9 @@ it, so today's data sets come out byte for byte as before. With ``photo_box`` se
 from a box as a client sends one (``jittered_box``: the visible object's bounding box, each side
 moved out or in by a random share of the box's size) instead of the whole picture; the picture
 itself is drawn as without it, so the two kinds of set hold the same photos cut out two ways.
+Where GrabCut lost the object (its mask under ``MIN_CUTOUT_IOU`` of the visible object's), the
+training picture is cut out by the renderer's visible mask instead, or with ``lost_cutouts =
+"served"`` kept as GrabCut cut it, so the networks also learn the pictures a lost cut-out brings.
 
 With ``eval_count > 0``, the first ``eval_count`` test samples (in sample order) are rendered
 again as two evaluation splits of the same shapes and viewpoints (``EVAL_SPLITS``): ``clean``,
@@ -80,6 +83,7 @@ DISTANCE = (1.9, 2.6)
 FOV = 30.0
 TEST_FRACTION = 0.3
 MIN_CUTOUT_IOU = 0.5  # a GrabCut mask this far from the object's counts as lost
+LOST_CUTOUTS = ("mask", "served")  # DataSettings.lost_cutouts
 MAX_BOX_JITTER = 0.5  # photo_box: a client box off by more than half its size is no box
 
 
@@ -110,12 +114,18 @@ class DataSettings:
     #: photo-like pictures are cut out from a client-like box (``jittered_box``), each side moved
     #: by up to this share of the box's size (None: no box, GrabCut on the whole picture)
     photo_box: float | None = None
+    #: what a training picture becomes when GrabCut lost the object (code 4): "mask", cut out by
+    #: the renderer's visible mask instead (no request gets that), or "served", kept as GrabCut cut
+    #: it, what the service would see. The photo-like evaluation split is always as served.
+    lost_cutouts: str = "mask"
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.photo <= 1.0 or not 0.0 <= self.backgrounds <= 1.0:
             raise DatasetError(f"photo and backgrounds are fractions in [0, 1], got {self.photo}, {self.backgrounds}")
         if self.photo_box is not None and not 0.0 <= self.photo_box <= MAX_BOX_JITTER:
             raise DatasetError(f"photo_box is a share of the box's size in [0, {MAX_BOX_JITTER}], got {self.photo_box}")
+        if self.lost_cutouts not in LOST_CUTOUTS:
+            raise DatasetError(f"lost_cutouts is one of {', '.join(LOST_CUTOUTS)}, got {self.lost_cutouts!r}")
         if int(self.eval_count) != self.eval_count or self.eval_count < 0:
             raise DatasetError(f"eval_count must be a whole number >= 0, got {self.eval_count}")
         if int(self.render_scale) != self.render_scale or self.render_scale < 1:
@@ -191,7 +201,8 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     width, height = settings.render_size
     renderer = MeshRenderer(mesh, width=width, height=height)
     if settings.photo > 0 and rng.random() < settings.photo:
-        return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served, box_jitter=settings.photo_box))
+        return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served or settings.lost_cutouts == "served",
+                                          box_jitter=settings.photo_box))
     image, mask = renderer.render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
@@ -380,7 +391,8 @@ def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> 
             "sampler": sampler.describe(settings.sampler)} | (
             {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {}) | (
             {"photo": settings.photo} if settings.photo > 0 else {}) | (
-            {"photo_box": settings.photo_box} if settings.photo > 0 and settings.photo_box is not None else {})
+            {"photo_box": settings.photo_box} if settings.photo > 0 and settings.photo_box is not None else {}) | (
+            {"lost_cutouts": settings.lost_cutouts} if settings.photo > 0 and settings.lost_cutouts != "mask" else {})
 
 
 def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,

@@ -125,3 +125,41 @@ def test_photo_box_cuts_the_same_photos_out_from_a_box(graph_path, tmp_path):
     with pytest.raises(DatasetError, match="photo_box"):
         replace(small, photo_box=-0.1)
 
+
+
+def test_lost_cutouts_served_keeps_what_grabcut_cut_where_it_lost_the_object(graph_path, tmp_path):
+    small = DataSettings(count=12, seed=5, shard_size=12, photo=1.0)
+    write_dataset(graph_path, tmp_path / "mask", small, workers=1)
+    served = replace(small, lost_cutouts="served")
+    manifest = write_dataset(graph_path, tmp_path / "served", served, workers=1)
+    masked, kept = load_dataset(tmp_path / "mask"), load_dataset(tmp_path / "served")
+    np.testing.assert_array_equal(kept.kappa, masked.kappa)  # the same shapes, views and cut-outs...
+    np.testing.assert_array_equal(kept.background, masked.background)
+    lost = kept.background == 4
+    assert lost.any() and not lost.all(), kept.background  # (this set has both kinds)
+    np.testing.assert_array_equal(kept.images[~lost], masked.images[~lost])
+    for j in np.flatnonzero(lost):  # ...but a lost one is what GrabCut made of it, as a request gets it
+        assert not np.array_equal(kept.images[j], masked.images[j])
+        np.testing.assert_array_equal(kept.images[j], render_sample_as_served(graph_path, small, j))
+    assert manifest["lost_cutouts"] == "served" and manifest["settings"]["lost_cutouts"] == "served"
+    assert "lost_cutouts" not in load_manifest(tmp_path / "mask")  # today's sets keep their identity
+    with pytest.raises(DatasetError, match="different data set"):
+        write_dataset(graph_path, tmp_path / "mask", served, workers=1)
+    with pytest.raises(DatasetError, match="lost_cutouts"):
+        replace(small, lost_cutouts="drop")
+
+
+def render_sample_as_served(graph_path, settings, sample_id):
+    from service.geometry.graph import load_graph
+    from training.data import sampler
+    from training.data.write import render_sample
+
+    graph = load_graph(graph_path)
+    prior = sampler.fit_displacement_prior(graph, settings.sampler, seed=settings.seed)
+    return render_sample(graph, prior, settings, int(sample_id), as_served=True)[2]
+
+
+def load_manifest(folder):
+    import json
+
+    return json.loads((folder / "manifest.json").read_text())

@@ -270,3 +270,6 @@ def test_data_command_writes_the_evaluation_splits(graph_path, tmp_path, capsys)
     assert main(["data", "--graph", str(graph_path), "--count", "4", "--out", str(tmp_path / "box"), "--workers", "1",
                  "--photo", "1", "--photo-box", "0.1"]) == 0
     assert json.loads((tmp_path / "box" / "manifest.json").read_text())["photo_box"] == 0.1
+    assert main(["data", "--graph", str(graph_path), "--count", "4", "--out", str(tmp_path / "served"),
+                 "--workers", "1", "--photo", "1", "--lost-cutouts", "served"]) == 0
+    assert json.loads((tmp_path / "served" / "manifest.json").read_text())["lost_cutouts"] == "served"
