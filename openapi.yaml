@@ -939,7 +939,8 @@ components:
         method:
           type: string
           title: Method
-          description: none, white-border, grabcut, grabcut-empty, grabcut-implausible, mask, alpha, too-small
+          description: none, white-border, grabcut, grabcut-empty, grabcut-implausible, mask, alpha, too-small,
+            segmenter (the bundle's learned cut-out)
         box:
           anyOf:
           - items:

@@ -77,7 +77,7 @@ class StagesPublic(BaseModel):
 
 class CutoutPublic(BaseModel):
     method: str = Field(description="none, white-border, grabcut, grabcut-empty, grabcut-implausible, mask, alpha, "
-                                    "too-small")
+                                    "too-small, segmenter (the bundle's learned cut-out)")
     box: list[int] | None = Field(description="the object's box x0, y0, x1, y1 in pixels of the image as displayed")
     fraction: float = Field(description="the object's share of the image's pixels")
 

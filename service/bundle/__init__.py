@@ -15,9 +15,11 @@ from service.bundle.manifest import (
     PHOTO_ENCODER,
     REGRESSOR,
     REQUIRED_FILES,
+    SEGMENTER,
     BlendSpec,
     BundleManifest,
     CalibrationSpec,
+    CutoutSpec,
     InferenceSpec,
     NoveltySpec,
     PhotoPathSpec,
@@ -28,7 +30,7 @@ from service.bundle.manifest import (
 )
 
 __all__ = ["CLASSIFIER", "CLEAN_METHODS", "DECODER", "DEFAULT_NOVELTY_WARNING", "ENCODER", "GRAPH", "LABEL_PATTERN",
-           "LATENT", "MANIFEST", "PHOTO_ENCODER", "REGRESSOR", "REQUIRED_FILES", "BlendSpec",
-           "BundleManifest", "CalibrationSpec", "InferenceSpec", "NoveltySpec", "PhotoPathSpec",
+           "LATENT", "MANIFEST", "PHOTO_ENCODER", "REGRESSOR", "REQUIRED_FILES", "SEGMENTER", "BlendSpec",
+           "BundleManifest", "CalibrationSpec", "CutoutSpec", "InferenceSpec", "NoveltySpec", "PhotoPathSpec",
            "PriorSpec", "ShrinkSpec", "check_bundle", "check_files", "check_graph", "check_onnx",
            "is_label", "newest_shipped", "read_manifest", "shipped_bundles"]

@@ -26,6 +26,7 @@ from service.bundle.manifest import (
     PHOTO_ENCODER,
     REGRESSOR,
     REQUIRED_FILES,
+    SEGMENTER,
     BundleManifest,
     is_label,
     read_manifest,
@@ -34,6 +35,8 @@ from service.errors import GraphError, InvalidBundle
 from service.geometry.blend import N_DP
 from service.geometry.graph import load_graph
 from service.imaging.preprocess import SIZE
+from service.imaging.segment import INPUT_HEIGHT as SEGMENTER_HEIGHT
+from service.imaging.segment import INPUT_WIDTH as SEGMENTER_WIDTH
 
 
 def check_files(folder: Path, manifest: BundleManifest) -> list[str]:
@@ -58,6 +61,8 @@ def onnx_signatures(n_nodes: int) -> dict[str, tuple[tuple[str, tuple[int, ...]]
         REGRESSOR: (("latent", (LATENT,)), ("kappa", (N_DP + n_nodes,))),
         DECODER: (("latent", (LATENT,)), ("reconstruction", (1, SIZE, SIZE))),
         PHOTO_ENCODER: (("image", (1, SIZE, SIZE)), ("latent", (LATENT,))),
+        SEGMENTER: (("image", (3, SEGMENTER_HEIGHT, SEGMENTER_WIDTH)),
+                    ("logits", (1, SEGMENTER_HEIGHT, SEGMENTER_WIDTH))),
     }
 
 

@@ -23,6 +23,8 @@ REQUIRED_FILES = (ENCODER, CLASSIFIER, REGRESSOR, GRAPH)
 DECODER = "decoder.onnx"  # optional: the CAE's decoder, for the service's input-novelty score
 #: optional: a second encoder for photos (``InferenceSpec.photo``), the same signature as ENCODER
 PHOTO_ENCODER = "photo_encoder.onnx"
+#: optional: a learned cut-out (``InferenceSpec.cutout``, ``service.imaging.segment``)
+SEGMENTER = "segmenter.onnx"
 #: the cut-out methods (``service.imaging.background.Cutout.method``) of an image that was already
 #: on white, or that the client said needs no removal: such an image goes to ``encoder.onnx``, the
 #: network trained on renders on white; every other cut-out (GrabCut, a box, the client's mask, an
@@ -188,12 +190,21 @@ class PhotoPathSpec(_Open):
     decision_index_weight: float = Field(default=0.0, ge=0, le=1e6)
 
 
+class CutoutSpec(_Open):
+    """The learned cut-out of a bundle that ships ``segmenter.onnx`` (``service.imaging.segment``,
+    ``training.learn.segmenter``): asked before GrabCut where the service would run GrabCut."""
+
+    kind: Literal["segmenter"] = "segmenter"
+
+
 class InferenceSpec(_Open):
     #: average the networks' answers for the image and its left-right mirror image
     #: (``service.inference.model.with_mirrors``); absent means no, the paper's single pass
     mirror: bool = False
     #: the photo path (``PhotoPathSpec``), present exactly when the bundle ships ``photo_encoder.onnx``
     photo: PhotoPathSpec | None = None
+    #: the learned cut-out (``CutoutSpec``), present exactly when the bundle ships ``segmenter.onnx``
+    cutout: CutoutSpec | None = None
 
     def encoder_reads(self, photo: bool) -> str:
         """What the encoder of the clean or the photo path reads (``service.imaging.preprocess.encoder_input``)."""
@@ -252,6 +263,10 @@ class BundleManifest(_Open):
         if (PHOTO_ENCODER in self.files) != (self.inference.photo is not None):
             raise ValueError(f"inference.photo and {PHOTO_ENCODER} in files go together: "
                              + ("the file is listed without the section" if PHOTO_ENCODER in self.files
+                                else "the section is there without the file"))
+        if (SEGMENTER in self.files) != (self.inference.cutout is not None):
+            raise ValueError(f"inference.cutout and {SEGMENTER} in files go together: "
+                             + ("the file is listed without the section" if SEGMENTER in self.files
                                 else "the section is there without the file"))
         return self
 

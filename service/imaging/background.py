@@ -25,6 +25,11 @@ Modes:
 - ``auto``: ``none`` when no box is given and the image border is already near-white (at least
   ``white_border_fraction`` of the border pixels at ``white_level`` or above), else ``grabcut``.
 
+Where the bundle ships a learned cut-out (``service.imaging.segment``, a ``segmenter`` here),
+``grabcut`` (and ``auto`` where it would run GrabCut) asks it first, on the same region (inside the
+client's box, when one is given); GrabCut runs as above only where its mask is implausible (under
+``min_fraction`` or over ``max_fraction`` of the region).
+
 A client mask (``mask_cutout``) or an alpha channel (``alpha_cutout``) replaces all of this.
 
 The result is a ``Cutout``: the grey image with the background set to white, the object mask, the
@@ -35,6 +40,7 @@ service says so instead of silently using the whole photo.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -47,7 +53,9 @@ GrabCutInit = Literal["inset", "contrast"]
 #: (x0, y0, x1, y1) in pixels of the image, x1 and y1 exclusive
 Box = tuple[int, int, int, int]
 CutoutMethod = Literal["none", "white-border", "grabcut", "grabcut-empty", "grabcut-implausible", "too-small",
-                       "mask", "alpha"]
+                       "mask", "alpha", "segmenter"]
+#: a learned cut-out: (h, w[, 3]) uint8 region -> (h, w) bool object mask (``service.imaging.segment``)
+SegmentFn = Callable[[np.ndarray], np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -211,11 +219,13 @@ def _masked(gray: np.ndarray, mask: np.ndarray, method: CutoutMethod, box: Box |
 
 
 def remove_background(gray: np.ndarray, mode: BackgroundMode, params: BackgroundParams = DEFAULT_PARAMS, *,
-                      colour: np.ndarray | None = None, box: Box | None = None) -> Cutout:
+                      colour: np.ndarray | None = None, box: Box | None = None,
+                      segmenter: SegmentFn | None = None) -> Cutout:
     """The ``Cutout`` of ``gray`` (H, W) uint8 for ``mode`` (see the module docstring).
 
     colour : (H, W, 3) uint8 RGB of the same pixels, for GrabCut (grey is used without it)
     box : where the object is, in pixels of ``gray``
+    segmenter : the bundle's learned cut-out, asked before GrabCut
     """
     if mode not in BACKGROUND_MODES:
         raise ValueError(f"background mode {mode!r} is not one of {BACKGROUND_MODES}")
@@ -233,6 +243,14 @@ def remove_background(gray: np.ndarray, mode: BackgroundMode, params: Background
     rx0, ry0, rx1, ry1 = _region(box, gray.shape, params.box_margin) if box is not None else (0, 0, w, h)
     init = None if box is None else (box[0] - rx0, box[1] - ry0, box[2] - rx0, box[3] - ry0)
     region = source[ry0:ry1, rx0:rx1]
+    if segmenter is not None:
+        learned = np.asarray(segmenter(region), bool)
+        if init is not None:  # nothing outside the client's box is object
+            learned &= box_mask(learned.shape, init)
+        if params.min_fraction <= float(learned.mean()) <= params.max_fraction:
+            mask = np.zeros(gray.shape, bool)
+            mask[ry0:ry1, rx0:rx1] = learned
+            return _masked(gray, mask, "segmenter")
     part = grabcut_mask(region, params, rect=init)
     fraction = float(part.mean())
     if box is not None and not params.min_fraction <= fraction <= params.max_fraction and params.box_core > 0:

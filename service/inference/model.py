@@ -16,10 +16,21 @@ from pathlib import Path
 import numpy as np
 import onnxruntime as ort
 
-from service.bundle import CLASSIFIER, DECODER, ENCODER, GRAPH, PHOTO_ENCODER, REGRESSOR, BundleManifest, read_manifest
+from service.bundle import (
+    CLASSIFIER,
+    DECODER,
+    ENCODER,
+    GRAPH,
+    PHOTO_ENCODER,
+    REGRESSOR,
+    SEGMENTER,
+    BundleManifest,
+    read_manifest,
+)
 from service.bundle.digest import sha256_file
 from service.errors import InvalidBundle
 from service.geometry.graph import CategoryGraph, load_graph
+from service.imaging.segment import Segmenter
 from service.inference.batching import HeadsBatcher, timed_run
 from service.inference.decision import choose, distance_matrix, softmax
 from service.inference.novelty import raw_errors
@@ -101,6 +112,8 @@ class LoadedModel:
     photo_encoder: ort.InferenceSession | None = None
     #: the graph's ``decision.distance_matrix`` where a path decides by expected distance
     distances: np.ndarray | None = None
+    #: the learned cut-out where the bundle ships one (``manifest.inference.cutout``)
+    segmenter: Segmenter | None = None
 
     def distances_for(self, photo: bool) -> np.ndarray | None:
         """The graph's distance matrix where the clean or the photo path decides by expected
@@ -167,8 +180,9 @@ def load_model(folder: Path, config: SessionConfig, *, verify: bool = True) -> L
     decoder = create_session(folder / DECODER, config) if DECODER in manifest.files else None
     batcher = HeadsBatcher(timed_run(decoder, classifier, regressor)) if config.batching else None
     photo = create_session(folder / PHOTO_ENCODER, config) if PHOTO_ENCODER in manifest.files else None
+    segmenter = Segmenter(create_session(folder / SEGMENTER, config)) if SEGMENTER in manifest.files else None
     return LoadedModel(category=manifest.category, version=manifest.version, path=folder, manifest=manifest,
                        graph=graph, encoder=create_session(folder / ENCODER, config), classifier=classifier,
                        regressor=regressor, dp_bounds=manifest.prior.dp_bounds(graph.pairwise_dp), decoder=decoder,
-                       batcher=batcher, photo_encoder=photo,
+                       batcher=batcher, photo_encoder=photo, segmenter=segmenter,
                        distances=distance_matrix(graph) if manifest.decision_for(True) == "expected_distance" else None)

@@ -37,6 +37,7 @@ from service.imaging.background import (
     BackgroundParams,
     Box,
     Cutout,
+    SegmentFn,
     box_mask,
     mask_cutout,
     remove_background,
@@ -126,16 +127,16 @@ class _Stopwatch:
 
 
 def cut_out(photo: Photo, background: BackgroundMode, params: BackgroundParams, *, box: Box | None = None,
-            mask: np.ndarray | None = None) -> Cutout:
+            mask: np.ndarray | None = None, segmenter: SegmentFn | None = None) -> Cutout:
     """The object of ``photo``: the client's ``mask`` (working pixels) where given, else the alpha
     channel where the file has one, else background removal by ``background`` (from ``box``,
-    working pixels, where given)."""
+    working pixels, where given; the bundle's learned cut-out ``segmenter`` before GrabCut)."""
     if mask is not None:
         return mask_cutout(photo.gray, mask & box_mask(mask.shape, box) if box is not None else mask, "mask")
     if photo.alpha is not None and background != "none":
         alpha = photo.alpha & box_mask(photo.alpha.shape, box) if box is not None else photo.alpha
         return mask_cutout(photo.gray, alpha, "alpha")
-    return remove_background(photo.gray, background, params, colour=photo.rgb, box=box)
+    return remove_background(photo.gray, background, params, colour=photo.rgb, box=box, segmenter=segmenter)
 
 
 def warnings(cutout: Cutout, novelty: float | None, threshold: float) -> list[str]:
@@ -164,7 +165,8 @@ def reconstruct_image(model: LoadedModel, data: bytes, *, background: Background
     object_mask = None if mask is None else decode_mask(mask, photo, max_bytes=limits.max_bytes,
                                                         max_pixels=limits.max_pixels)
     watch.lap("decode")
-    cutout = cut_out(photo, background, params, box=wbox, mask=object_mask)
+    cutout = cut_out(photo, background, params, box=wbox, mask=object_mask,
+                     segmenter=model.segmenter.mask if model.segmenter is not None else None)
     watch.lap("background")
     network_input = preprocess(cutout.image, cutout.mask)
     photo_path = model.uses_photo_path(cutout.method)

@@ -173,6 +173,19 @@ def cmd_photo_path(args: argparse.Namespace) -> int:
         encoder_channels=tuple(args.encoder_channels) if args.encoder_channels else None))
 
 
+def cmd_segmenter(args: argparse.Namespace) -> int:
+    from training.learn.segmenter import SegmenterConfig, segmenter_bundle
+
+    out = segmenter_bundle(args.bundle, args.out, args.version, SegmenterConfig(
+        count=args.count, held_out=args.held_out, epochs=args.epochs, seed=args.seed, threads=args.threads,
+        workers=args.workers))
+    quality = json.loads((out / "manifest.json").read_text())["training"]["segmenter"]["held_out"]
+    for name, q in quality.items():
+        print(f"segmenter: held out, {name}: mask IoU {q['iou']:.3f} (median {q['median_iou']:.3f}), "
+              f"lost {100 * q['lost']:.1f} %, {q['ms']:.0f} ms a picture")
+    return 0
+
+
 def cmd_decide(args: argparse.Namespace) -> int:
     from training.learn.decision import DecisionConfig, DecisionError, decide_bundle
 
@@ -298,6 +311,20 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     ph.add_argument("--workers", type=int, default=None, help="processes for the mesh measures (default: all cores)")
     _report_options(ph)
     ph.set_defaults(func=cmd_photo_path)
+
+    sg = sub.add_parser("segmenter", help="a new version of a bundle with a learned cut-out (segmenter.onnx), trained "
+                                          "on photo-like renders of its graph, asked before GrabCut")
+    sg.add_argument("bundle", type=Path, help="the bundle to add the cut-out to (its files are kept)")
+    sg.add_argument("--out", type=Path, default=Path("models"), help="bundle root: writes OUT/<category>/<version>")
+    sg.add_argument("--version", required=True, help="the new version's label")
+    sg.add_argument("--count", type=int, default=6000, help="photo-like pictures rendered (default 6000)")
+    sg.add_argument("--held-out", type=int, default=200, help="of them, not learnt: measured (default 200)")
+    sg.add_argument("--epochs", type=int, default=6)
+    sg.add_argument("--seed", type=int, default=1016,
+                    help="the pictures' seed (default 1016: not the seed of the photo data sets)")
+    sg.add_argument("--threads", type=int, default=None, help="torch threads (default: torch's)")
+    sg.add_argument("--workers", type=int, default=None, help="rendering processes (default: all cores)")
+    sg.set_defaults(func=cmd_segmenter)
 
     dc = sub.add_parser("decide", help="a new version of a bundle whose photo path answers by another decision rule "
                                        "(service.inference.decision), measured again on a photo data set")

@@ -54,6 +54,19 @@ def cmd_graph(args: argparse.Namespace) -> int:
     return 0
 
 
+def _segmenter_of(bundle: Path | None) -> str | None:
+    """The ``segmenter.onnx`` of ``--cutout-bundle`` (None without one); a bundle without one is a
+    named error."""
+    if bundle is None:
+        return None
+    from service.bundle import SEGMENTER
+    from training.data.write import DatasetError
+
+    if not (bundle / SEGMENTER).is_file():
+        raise DatasetError(f"{bundle}: no {SEGMENTER} (make one with image2mesh segmenter)")
+    return str(bundle / SEGMENTER)
+
+
 def cmd_data(args: argparse.Namespace) -> int:
     from training.data.sampler import SamplerSettings
     from training.data.write import DataSettings, write_dataset
@@ -62,6 +75,7 @@ def cmd_data(args: argparse.Namespace) -> int:
     settings = DataSettings(count=args.count, seed=args.seed, shard_size=args.shard_size,
                             backgrounds=args.backgrounds, render_scale=args.render_scale, photo=args.photo,
                             photo_box=args.photo_box, lost_cutouts=args.lost_cutouts, eval_count=args.eval_count,
+                            segmenter=_segmenter_of(args.cutout_bundle),
                             sampler=SamplerSettings(label_margin=args.label_margin))
     from tqdm import tqdm
 
@@ -131,6 +145,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     d.add_argument("--lost-cutouts", choices=("mask", "served"), default="mask",
                    help="a photo-like training picture whose object GrabCut lost: cut out by the renderer's visible "
                         "mask (default) or kept as GrabCut cut it, as the service would see it (served)")
+    d.add_argument("--cutout-bundle", type=Path, default=None, metavar="BUNDLE",
+                   help="cut the photo-like pictures out as BUNDLE serves them: its learned cut-out "
+                        "(segmenter.onnx) before GrabCut (default: GrabCut)")
     d.add_argument("--eval-count", type=int, default=0, metavar="N",
                    help="render the first N test samples again as two evaluation splits, clean (on white) and "
                         "photo-like, that image2mesh evaluate reports on (default 0: none; an existing set gains "

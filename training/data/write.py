@@ -46,6 +46,7 @@ run resumes. An output folder holding a different set is refused, never overwrit
 """
 from __future__ import annotations
 
+import functools
 import json
 import multiprocessing as mp
 import os
@@ -63,8 +64,9 @@ from service.bundle.digest import sha256_file
 from service.errors import Image2MeshError
 from service.geometry.graph import CategoryGraph, load_graph
 from service.geometry.reconstruct import reconstruct
-from service.imaging.background import Box, mask_box, remove_background
+from service.imaging.background import Box, SegmentFn, mask_box, remove_background
 from service.imaging.preprocess import SIZE, preprocess
+from service.imaging.segment import Segmenter
 from training.render import DEFAULT_HEIGHT, DEFAULT_WIDTH, MeshRenderer, View
 
 from . import sampler
@@ -118,6 +120,9 @@ class DataSettings:
     #: the renderer's visible mask instead (no request gets that), or "served", kept as GrabCut cut
     #: it, what the service would see. The photo-like evaluation split is always as served.
     lost_cutouts: str = "mask"
+    #: a bundle's learned cut-out (``segmenter.onnx``, ``service.imaging.segment``): the photo-like
+    #: pictures are cut out as that bundle serves them, the network before GrabCut (None: GrabCut)
+    segmenter: str | None = None
 
     def __post_init__(self) -> None:
         if not 0.0 <= self.photo <= 1.0 or not 0.0 <= self.backgrounds <= 1.0:
@@ -202,7 +207,7 @@ def render_sample(graph: CategoryGraph, prior: sampler.DisplacementPrior, settin
     renderer = MeshRenderer(mesh, width=width, height=height)
     if settings.photo > 0 and rng.random() < settings.photo:
         return (node, kappa, *photo_input(renderer, view, rng, as_served=as_served or settings.lost_cutouts == "served",
-                                          box_jitter=settings.photo_box))
+                                          box_jitter=settings.photo_box, segmenter=segment_fn(settings.segmenter)))
     image, mask = renderer.render(view, return_mask=True)
     cluttered = settings.backgrounds > 0 and rng.random() < settings.backgrounds
     if not cluttered:
@@ -270,12 +275,25 @@ def jittered_box(visible: np.ndarray, jitter: float, rng: np.random.Generator) -
     return x0, y0, x1, y1
 
 
+@functools.lru_cache(maxsize=4)
+def _segmenter(path: str) -> Segmenter:
+    return Segmenter.load(Path(path))
+
+
+def segment_fn(path: str | None) -> SegmentFn | None:
+    """The learned cut-out of the ``segmenter.onnx`` at ``path`` (loaded once a process), None
+    without one."""
+    return None if path is None else _segmenter(str(path)).mask
+
+
 def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator, *,
-                as_served: bool = False, box_jitter: float | None = None) -> tuple[np.ndarray, View, int]:
+                as_served: bool = False, box_jitter: float | None = None,
+                segmenter: SegmentFn | None = None) -> tuple[np.ndarray, View, int]:
     """(network image (220, 220) uint8, view, background code 3 or 4) of a photo-like render,
     treated as the service treats a photo: grey as decoding makes it, the service's GrabCut in
     colour (from a ``jittered_box`` when ``box_jitter`` is set, as for a request with a box), the
-    shared preprocessing. A cut-out GrabCut lost (code 4) is replaced by the visible mask (a
+    shared preprocessing (``segmenter``: a bundle's learned cut-out, before GrabCut, as that
+    bundle serves a photo). A cut-out GrabCut lost (code 4) is replaced by the visible mask (a
     training image of clutter teaches nothing), unless ``as_served``."""
     from PIL import Image
 
@@ -283,7 +301,7 @@ def photo_input(renderer: MeshRenderer, view: View, rng: np.random.Generator, *,
                                 renderer=renderer)
     gray = np.asarray(Image.fromarray(rgb).convert("L"))
     box = None if box_jitter is None else jittered_box(visible, box_jitter, rng)
-    cut = remove_background(gray, "grabcut", colour=rgb, box=box)
+    cut = remove_background(gray, "grabcut", colour=rgb, box=box, segmenter=segmenter)
     lost = cut.mask is None or (cut.mask & visible).sum() < MIN_CUTOUT_IOU * (cut.mask | visible).sum()
     if as_served:
         return preprocess(cut.image, cut.mask), view, 4 if lost else 3
@@ -392,7 +410,10 @@ def _identity(graph_sha: str, settings: DataSettings, category: str, K: int) -> 
             {"render_scale": int(settings.render_scale)} if settings.render_scale != 1 else {}) | (
             {"photo": settings.photo} if settings.photo > 0 else {}) | (
             {"photo_box": settings.photo_box} if settings.photo > 0 and settings.photo_box is not None else {}) | (
-            {"lost_cutouts": settings.lost_cutouts} if settings.photo > 0 and settings.lost_cutouts != "mask" else {})
+            {"lost_cutouts": settings.lost_cutouts}
+            if settings.photo > 0 and settings.lost_cutouts != "mask" else {}) | (
+            {"segmenter_sha256": sha256_file(Path(settings.segmenter))}
+            if settings.photo > 0 and settings.segmenter is not None else {})
 
 
 def write_dataset(graph_path: Path, out: Path, settings: DataSettings, *, workers: int | None = None,
