@@ -154,7 +154,8 @@ def measure(job: tuple[int, RealMesh]) -> dict:
     import trimesh
     from threadpoolctl import threadpool_limits
 
-    from training.data.write import photo_input, sample_view
+    from service.bundle import SEGMENTER
+    from training.data.write import photo_input, sample_view, segment_fn
     from training.ingest import ingest_mesh
     from training.render import MeshRenderer
 
@@ -180,18 +181,30 @@ def measure(job: tuple[int, RealMesh]) -> dict:
         # pictures: the same viewpoints and photo draws for every bundle
         target = M.prepare_target(mesh.vertices, mesh.faces, n_points=N_POINTS, rng=np.random.default_rng([7, k]))
         renderer = MeshRenderer(trimesh.Trimesh(mesh.vertices, mesh.faces, process=False))
-        clean, photo = [], []
+        clean, photos = [], {}
         for v in range(views):
-            vrng = np.random.default_rng([11, k, v])
-            view = sample_view(real.category, vrng)
+            view = sample_view(real.category, np.random.default_rng([11, k, v]))
             clean.append(preprocess(renderer.render(view)))
-            photo.append(photo_input(renderer, view, vrng, as_served=True)[0])
+
+        def photo(segmenter: Path | None) -> list[np.ndarray]:
+            """The photo-like pictures cut out as a bundle serves them (its learned cut-out, or
+            GrabCut): the same views and photo draws whatever the cut-out."""
+            if segmenter not in photos:
+                photos[segmenter] = []
+                for v in range(views):
+                    vrng = np.random.default_rng([11, k, v])
+                    view = sample_view(real.category, vrng)
+                    photos[segmenter].append(photo_input(renderer, view, vrng, as_served=True,
+                                                         segmenter=segment_fn(segmenter))[0])
+            return photos[segmenter]
+
         for root in roots:
             model = _bundle(root, real.category)
             if model is None:
                 continue
             scores = {}
-            for split, images in (("clean", clean), ("photo", photo)):
+            cut = model.folder / SEGMENTER if (model.folder / SEGMENTER).is_file() else None
+            for split, images in (("clean", clean), ("photo", photo(cut))):
                 recs = _reconstruct_all(model, np.stack(images), split == "photo")
                 pairs = [M.compare(vv, ff, target, rng=np.random.default_rng([13, k, j]))
                          for j, (vv, ff, _) in enumerate(recs)]
