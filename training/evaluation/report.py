@@ -320,12 +320,15 @@ def splits_section(evaluation: Evaluation) -> list[str]:
     """The bundle on each evaluation split side by side ([] for a set with its test split alone)."""
     if not evaluation.others:
         return []
+    data = evaluation.test.manifest if evaluation.test is not None else {}
+    cut = ("the learned cut-out of the bundle the set was written for (`segmenter.onnx`, sha256 "
+           f"{data['segmenter_sha256'][:12]}), GrabCut where its mask is implausible,"
+           if data.get("segmenter_sha256") else "the service's own GrabCut in colour")
     lines = ["## The test splits", "",
              f"The first {evaluation.metrics['n_test']} test samples, drawn again with the same shapes and viewpoints: "
              "`clean` as the paper's test images (grey Lambert, headlight, white background), `photo-like` with "
              "colour, texture, lights, shadows, camera, background, occluders and sensor at random "
-             "(`training.data.photo`), then cut out by the service's own GrabCut in colour and preprocessed as a "
-             "request is.", "",
+             f"(`training.data.photo`), then cut out by {cut} and preprocessed as a request is.", "",
              "| split | Acc (%) | Prec (%) | Rec (%) | Params MSE | dist_3D | IoU | IoU template / +FFD "
              "| cut-outs lost | kept: Acc (%) / dist_3D / IoU |", "|---|---|---|---|---|---|---|---|---|---|"]
     for ev in (evaluation, *evaluation.others.values()):
@@ -338,7 +341,7 @@ def splits_section(evaluation: Evaluation) -> list[str]:
                      f"{100 * m['precision']:.2f} | {100 * m['recall']:.2f} | {m['kappa_mse']:.4f} | "
                      f"{m['dist3d']:.4f} | {m['iou']:.3f} | {b['template']['iou']:.3f} / "
                      f"{b['template_ffd']['iou']:.3f} | {lost} | {kept} |")
-    return lines + ["", "Cut-outs lost: photo-like images whose GrabCut mask overlaps the object's visible pixels by "
+    return lines + ["", "Cut-outs lost: photo-like images whose cut-out mask overlaps the object's visible pixels by "
                     "less than half (IoU). They are evaluated as the service would serve them, lost cut-out and "
                     "all: these figures are the whole path's, background removal included; `kept`: the same on "
                     "the pictures whose cut-out was kept (what the path does when the background removal works).", ""]
