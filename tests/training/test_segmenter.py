@@ -117,3 +117,27 @@ def test_a_data_set_cut_out_by_the_bundle_s_segmenter_is_another_set(with_segmen
         write_dataset(S.tiny_graph(), tmp_path / "grabcut", cut, workers=1)
     assert main(["data", "--graph", str(S.tiny_graph()), "--count", "4", "--out", str(tmp_path / "cli"),
                  "--photo", "1", "--cutout-bundle", str(S.tiny_bundle())]) == 2  # no segmenter.onnx: named
+
+
+def test_a_photo_path_learns_and_is_decided_on_the_cut_outs_it_is_served(with_segmenter, tmp_path):
+    from training.learn import photo_path
+    from training.learn.decision import DecisionConfig, DecisionError, decide_bundle
+
+    grabcut = S.tiny_photo_data()  # cut out by GrabCut: not what this bundle serves
+    with pytest.raises(ValueError, match="cut out by GrabCut, but the bundle serves photos through its learned"):
+        photo_path.photo_bundle(with_segmenter, grabcut, tmp_path, "p", photo_path.PhotoPathConfig(epochs=1))
+    with_photo = tmp_path / "with-photo"  # a photo path: the segmenter bundle's encoder, as a stand-in
+    shutil.copytree(with_segmenter, with_photo)
+    shutil.copyfile(with_photo / "encoder.onnx", with_photo / "photo_encoder.onnx")
+    manifest = json.loads((with_photo / "manifest.json").read_text())
+    manifest["files"]["photo_encoder.onnx"] = manifest["files"]["encoder.onnx"]
+    manifest["inference"]["photo"] = {"temperature": 1.0, "input": "grey"}
+    (with_photo / "manifest.json").write_text(json.dumps(manifest))
+    with pytest.raises(DecisionError, match="cut out by GrabCut"):
+        decide_bundle(with_photo, grabcut, tmp_path / "out", "d", DecisionConfig(candidates=2))
+    assert not (tmp_path / "out").exists()
+    photo_path.check_cutouts({}, {}, grabcut)  # GrabCut both ways
+    with pytest.raises(ValueError, match="cut out by a learned cut-out, but the bundle serves photos through GrabCut"):
+        photo_path.check_cutouts({}, {"segmenter_sha256": "0" * 64}, grabcut)
+    with pytest.raises(ValueError, match="another learned cut-out"):
+        photo_path.check_cutouts({"segmenter.onnx": "1" * 64}, {"segmenter_sha256": "0" * 64}, grabcut)

@@ -159,6 +159,12 @@ def decide_bundle(bundle: Path, data: Path, out_root: Path, version: str, config
         same_rule(weight)
     if not (Path(data) / "manifest.json").is_file():
         raise DecisionError(f"{data}: no data set (manifest.json) to measure the new version on")
+    from training.learn.photo_path import check_cutouts
+
+    try:
+        check_cutouts(previous.files, json.loads((Path(data) / "manifest.json").read_text()), Path(data))
+    except ValueError as e:
+        raise DecisionError(str(e)) from e
     t0 = time.perf_counter()
     with new_version(bundle, out_root, version) as (staging, manifest):
         photo = manifest["inference"]["photo"]

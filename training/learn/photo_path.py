@@ -35,7 +35,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from service.bundle import DEFAULT_NOVELTY_WARNING, PHOTO_ENCODER
+from service.bundle import DEFAULT_NOVELTY_WARNING, PHOTO_ENCODER, SEGMENTER
 from service.bundle.digest import sha256_file
 from service.imaging.preprocess import encoder_input, to_network_input
 from training.data.dataset import Dataset, load_dataset
@@ -200,6 +200,20 @@ def train_photo_encoder(student: nn.Module, heads: _Heads, train: Dataset, held_
     return log
 
 
+def check_cutouts(bundle_files: dict[str, str], data_manifest: dict[str, Any], data: Path) -> None:
+    """A ``ValueError`` unless the photo-like pictures of the set at ``data`` were cut out as the
+    bundle (its manifest's ``files``) serves them: by its learned cut-out (``segmenter.onnx``, the
+    same sha256), or by GrabCut where it has none. A photo path learns, and is calibrated and
+    measured on, the cut-outs it will be served."""
+    want, have = bundle_files.get(SEGMENTER), data_manifest.get("segmenter_sha256")
+    if want != have:
+        served = "its learned cut-out (segmenter.onnx)" if want else "GrabCut"
+        made = "another learned cut-out" if want and have else ("GrabCut" if want else "a learned cut-out")
+        raise ValueError(f"{data}: its photo-like pictures were cut out by {made}, but the bundle serves photos "
+                         f"through {served}; write the set with image2mesh data"
+                         + (" --cutout-bundle <this bundle>" if want else " without --cutout-bundle"))
+
+
 def held_out_split(dataset: Dataset) -> Dataset:
     """The photo-like test pictures of ``dataset`` outside its evaluation splits (those are
     re-renders of the first test samples: the same shapes and views)."""
@@ -275,6 +289,7 @@ def photo_bundle(bundle: Path, data: Path, out_root: Path, version: str, config:
         if PHOTO_ENCODER in manifest["files"]:
             raise ValueError(f"{bundle}: the bundle has a photo path already; start from one without")
         dataset = load_dataset(Path(data))
+        check_cutouts(manifest["files"], dataset.manifest, Path(data))
         if int(dataset.manifest["nodes"]) != int(manifest["graph"]["nodes"]):
             raise ValueError(f"{data}: the data set has {dataset.manifest['nodes']} nodes, "
                              f"the bundle {manifest['graph']['nodes']}")
