@@ -154,9 +154,10 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
                  f"splits): index accuracy {100 * log[0]['held_out_accuracy']:.1f} % before, "
                  f"{100 * kept.get('held_out_accuracy', 0):.1f} % at the kept epoch {kept.get('epoch')} "
                  f"(loss {log[0]['held_out_loss']:.3f} -> {kept.get('held_out_loss', 0):.3f}).", ""]
+    cut_by = "the learned cut-out kept" if "segmenter.onnx" in manifest.get("files", {}) else "GrabCut cut out"
     if fitted:
         n, held = fitted.get("samples"), record.get("held_out_size")
-        which = (f"the {n} of them GrabCut cut out (as a request brings them)" if n and held and n < held
+        which = (f"the {n} of them {cut_by} (as a request brings them)" if n and held and n < held
                  else "those pictures")
         text += [f"Its softmax temperature **T = {photo['temperature']:.3f}**, fitted by NLL on {which}: "
                  f"ECE {fitted['ece']['before']:.4f} -> {fitted['ece']['after']:.4f}, NLL "
@@ -175,7 +176,7 @@ def photo_path_section(manifest: dict[str, Any]) -> list[str]:
         if weight := photo.get("decision_index_weight"):
             fit = (((manifest.get("training") or {}).get("source") or {}).get("decision") or {}).get("index_weight_fit")
             text += [f"A wrong index is priced at **w = {weight:g}** in the rule's loss, D[k, c] + w [k != c]"
-                     + (f", fitted on {fit['samples']} held-out photo-like pictures that GrabCut cut out: the weight "
+                     + (f", fitted on {fit['samples']} held-out photo-like pictures that {cut_by}: the weight "
                         f"of least template distance whose index accuracy stays at least "
                         f"{100 * fit['floor']['accuracy']:.2f} % (that of {fit['floor']['of']})"
                         + _margin(fit["floor"]["margin_points"])
