@@ -206,7 +206,9 @@ def grabcut_mask(image: np.ndarray, params: BackgroundParams = DEFAULT_PARAMS, *
     return fg >= 0.5
 
 
-def _region(box: Box, shape: tuple[int, ...], margin: float) -> Box:
+def box_region(box: Box, shape: tuple[int, ...], margin: float) -> Box:
+    """The region background removal works on for a client's ``box``: the box grown by ``margin``
+    of its size on each side, inside an image of ``shape``."""
     x0, y0, x1, y1 = box
     h, w = shape[:2]
     mx, my = round((x1 - x0) * margin), round((y1 - y0) * margin)
@@ -240,7 +242,7 @@ def remove_background(gray: np.ndarray, mode: BackgroundMode, params: Background
         return Cutout(gray, None, "too-small")
     source = gray if colour is None else colour
     h, w = gray.shape
-    rx0, ry0, rx1, ry1 = _region(box, gray.shape, params.box_margin) if box is not None else (0, 0, w, h)
+    rx0, ry0, rx1, ry1 = box_region(box, gray.shape, params.box_margin) if box is not None else (0, 0, w, h)
     init = None if box is None else (box[0] - rx0, box[1] - ry0, box[2] - rx0, box[3] - ry0)
     region = source[ry0:ry1, rx0:rx1]
     if segmenter is not None:

@@ -37,7 +37,7 @@ import torch.nn.functional as F
 
 from service.bundle import SEGMENTER
 from service.bundle.digest import sha256_file
-from service.imaging.background import DEFAULT_PARAMS, _region, remove_background
+from service.imaging.background import DEFAULT_PARAMS, box_region, remove_background
 from service.imaging.segment import INPUT_HEIGHT, INPUT_WIDTH, Segmenter, network_input
 from training.files import new_version
 from training.learn.nets.segmenter import CHANNELS, SegmenterNet
@@ -99,7 +99,7 @@ def render_picture(sample_id: int, box_fraction: float, box_jitter: float, full:
     if rng.random() < box_fraction:
         box = jittered_box(visible, box_jitter, rng)
         if box is not None:
-            x0, y0, x1, y1 = _region(box, rgb.shape, DEFAULT_PARAMS.box_margin)
+            x0, y0, x1, y1 = box_region(box, rgb.shape, DEFAULT_PARAMS.box_margin)
             rgb, visible = rgb[y0:y1, x0:x1], visible[y0:y1, x0:x1]
     soft = cv2.resize(visible.astype(np.float32), (INPUT_WIDTH, INPUT_HEIGHT), interpolation=cv2.INTER_AREA)
     return network_input(rgb)[0], np.round(255 * soft).astype(np.uint8)
